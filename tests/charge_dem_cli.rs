@@ -5,26 +5,12 @@
 
 use std::f64::consts::PI;
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tribospread"))
-}
+mod common;
+use common::{bin, stdout_ok};
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tribospread-charge-dem-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn run_ok(args: &[&str]) -> Vec<u8> {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out.stdout
+    common::scratch("charge-dem").join(name)
 }
 
 const R: f64 = 50e-6;
@@ -86,11 +72,11 @@ fn spectrum_fit_charge() -> PathBuf {
     let spec = tmp("ga_spectrum.csv");
     std::fs::write(&spec, csv).unwrap();
     let fit = tmp("ga_fit.json");
-    std::fs::write(&fit, run_ok(&["fit", spec.to_str().unwrap(), "--json"])).unwrap();
+    std::fs::write(&fit, stdout_ok(&["fit", spec.to_str().unwrap(), "--json"])).unwrap();
     let charge = tmp("ga_charge.json");
     std::fs::write(
         &charge,
-        run_ok(&["charge", fit.to_str().unwrap(), "--powder", "ga", "--json"]),
+        stdout_ok(&["charge", fit.to_str().unwrap(), "--powder", "ga", "--json"]),
     )
     .unwrap();
     charge
@@ -135,7 +121,7 @@ fn particles_touching_the_grounded_plate_lose_their_charge_and_isolated_ones_kee
     let scn = tmp("charge.toml");
     std::fs::write(&scn, scenario(&charge, &data, "")).unwrap();
     let out = tmp("run");
-    run_ok(&[
+    stdout_ok(&[
         "dem",
         "run",
         scn.to_str().unwrap(),

@@ -2,46 +2,23 @@
 
 use std::f64::consts::PI;
 use std::path::PathBuf;
-use std::process::Command;
+
+mod common;
+use common::{bin, json_lines};
 
 const EPS0: f64 = 8.8541878128e-12;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tribospread"))
-}
-
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tribospread-cohesion-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn run_json(args: &[&str]) -> Vec<serde_json::Value> {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{:?}: {}",
-        args,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect()
+    common::scratch("cohesion").join(name)
 }
 
 fn fails_with(args: &[&str], needle: &str) {
-    let out = bin().args(args).output().unwrap();
-    assert_eq!(out.status.code(), Some(2), "{args:?}");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains(needle), "{args:?}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one-line error: {err}");
+    common::fails_with(args, &[needle]);
 }
 
 #[test]
 fn ga_table_matches_hand_calculation_and_says_impossible() {
-    let v = run_json(&["cohesion", "--powder", "ga", "--json"]);
+    let v = json_lines(&["cohesion", "--powder", "ga", "--json"]);
     let t = &v[0];
     assert_eq!(t["powder"], "ga");
     let rows = t["rows"].as_array().unwrap();
@@ -136,7 +113,7 @@ fn bad_input_is_one_line_exit_2() {
 
 #[test]
 fn charge_from_given_values_matches_closed_forms() {
-    let v = run_json(&[
+    let v = json_lines(&[
         "charge",
         "--tau",
         "3.28e-6",
@@ -180,7 +157,7 @@ fn charge_reads_fit_json_contract() {
         ),
     )
     .unwrap();
-    let v = run_json(&["charge", fit.to_str().unwrap(), "--json"]);
+    let v = json_lines(&["charge", fit.to_str().unwrap(), "--json"]);
     assert_eq!(v.len(), 2);
     assert_eq!(v[0]["inputs"]["tau_s"]["value"].as_f64().unwrap(), 3.28e-6);
     assert_eq!(v[0]["inputs"]["tau_s"]["stderr"].as_f64().unwrap(), 2e-8);
@@ -226,7 +203,7 @@ fn fit_json_feeds_charge_end_to_end() {
     );
     let fit = tmp("ga_fit.json");
     std::fs::write(&fit, &out.stdout).unwrap();
-    let v = run_json(&["charge", fit.to_str().unwrap(), "--powder", "ga", "--json"]);
+    let v = json_lines(&["charge", fit.to_str().unwrap(), "--powder", "ga", "--json"]);
     let t = v[0]["inputs"]["tau_s"]["value"].as_f64().unwrap();
     assert!((t / tau - 1.0).abs() < 1e-3, "tau {t}");
     let r_o = v[0]["inputs"]["R_o_ohm"]["value"].as_f64().unwrap();
@@ -246,7 +223,7 @@ fn psd_gives_d10_d50_d90_of_the_size_distribution() {
         .unwrap()
         .size
         .d_values(dem::powder::psd::Basis::Volume);
-    let v = run_json(&["cohesion", "--powder", "ga", "--psd", "ga", "--json"]);
+    let v = json_lines(&["cohesion", "--powder", "ga", "--psd", "ga", "--json"]);
     let rows = v[0]["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 3);
     for (r, want) in rows.iter().zip(d) {
@@ -288,7 +265,7 @@ fn thickness_laws_over_several_powders_file() {
     }
     let file = tmp("three_powders.toml");
     std::fs::write(&file, text).unwrap();
-    let v = run_json(&[
+    let v = json_lines(&[
         "charge",
         "--law-powders",
         file.to_str().unwrap(),

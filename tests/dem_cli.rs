@@ -1,17 +1,12 @@
 //! End-to-end tests of `tribospread dem run`.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tribospread"))
-}
+mod common;
+use common::{code_and_stderr, json};
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("tribospread-dem-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_scratch(&format!("dem-cli-{name}"))
 }
 
 /// A small cohesive powder falling onto a plate, with a blade; `steps` and `extra` vary.
@@ -64,22 +59,12 @@ checkpoint_every = 100
     p
 }
 
-fn run_json(args: &[&str]) -> serde_json::Value {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
-}
-
 #[test]
 fn run_writes_outputs_and_a_summary() {
     let d = tmpdir("run");
     let scn = scenario(&d, "s.toml", 300, "");
     let out = d.join("out");
-    let j = run_json(&[
+    let j = json(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -129,7 +114,7 @@ fn threads_and_resume_give_identical_results() {
     let d = tmpdir("resume");
     let full = scenario(&d, "full.toml", 400, "");
     let half = scenario(&d, "half.toml", 200, "");
-    let a = run_json(&[
+    let a = json(&[
         "dem",
         "run",
         full.to_str().unwrap(),
@@ -139,7 +124,7 @@ fn threads_and_resume_give_identical_results() {
         "--threads",
         "1",
     ]);
-    let b = run_json(&[
+    let b = json(&[
         "dem",
         "run",
         full.to_str().unwrap(),
@@ -159,7 +144,7 @@ fn threads_and_resume_give_identical_results() {
         "1 vs 2 threads"
     );
     assert_eq!(a["rotational_energy_J"], b["rotational_energy_J"]);
-    let _ = run_json(&[
+    let _ = json(&[
         "dem",
         "run",
         half.to_str().unwrap(),
@@ -170,7 +155,7 @@ fn threads_and_resume_give_identical_results() {
         "2",
     ]);
     let ck = d.join("c/checkpoint.bin");
-    let c = run_json(&[
+    let c = json(&[
         "dem",
         "run",
         full.to_str().unwrap(),
@@ -191,19 +176,11 @@ fn threads_and_resume_give_identical_results() {
     assert_eq!(a["rotational_energy_J"], c["rotational_energy_J"]);
 }
 
-fn run_err(args: &[&str]) -> (i32, String) {
-    let out = bin().args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
-}
-
 #[test]
 fn bad_input_is_one_line_with_exit_code_2() {
     let d = tmpdir("bad");
     let scn = scenario(&d, "typo.toml", 10, "stepz = 3");
-    let (code, err) = run_err(&[
+    let (code, err) = code_and_stderr(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -218,7 +195,7 @@ fn bad_input_is_one_line_with_exit_code_2() {
     );
 
     let scn = scenario(&d, "dt.toml", 10, "dt = 1e-5");
-    let (code, err) = run_err(&[
+    let (code, err) = code_and_stderr(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -231,13 +208,13 @@ fn bad_input_is_one_line_with_exit_code_2() {
         "{err}"
     );
 
-    let (code, err) = run_err(&["dem", "run", d.join("missing.toml").to_str().unwrap()]);
+    let (code, err) = code_and_stderr(&["dem", "run", d.join("missing.toml").to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("missing.toml"), "{err}");
 
     let scn = scenario(&d, "ok.toml", 10, "");
     std::fs::write(d.join("junk.bin"), b"not a checkpoint").unwrap();
-    let (code, err) = run_err(&[
+    let (code, err) = code_and_stderr(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -274,7 +251,7 @@ fn the_peer_bed_scenario_loads() {
         .replace("../../../shared/bench/dem-peer/settled_bed_10k.data", peer);
     let scn = d.join("peer.toml");
     std::fs::write(&scn, text).unwrap();
-    let j = run_json(&[
+    let j = json(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -300,7 +277,7 @@ fn csv_columns_are_chosen_in_the_scenario() {
     );
     std::fs::write(&scn, &text).unwrap();
     let out = d.join("o");
-    let _ = run_json(&[
+    let _ = json(&[
         "dem",
         "run",
         scn.to_str().unwrap(),
@@ -320,7 +297,7 @@ fn csv_columns_are_chosen_in_the_scenario() {
         text.replace("\"total_charge_C\"", "\"temperature_K\""),
     )
     .unwrap();
-    let (code, err) = run_err(&[
+    let (code, err) = code_and_stderr(&[
         "dem",
         "run",
         scn.to_str().unwrap(),

@@ -91,8 +91,7 @@ impl Camera {
     }
 }
 
-/// Renders one 8-bit frame (grey values 0–255 as `f32`).
-pub fn render_frame(p: &ParticleSlice, cam: &Camera) -> Result<Image, PivError> {
+fn check_slice(p: &ParticleSlice, cam: &Camera) -> Result<(), PivError> {
     let n = p.x.len();
     if p.z.len() != n
         || p.radius.len() != n
@@ -109,20 +108,31 @@ pub fn render_frame(p: &ParticleSlice, cam: &Camera) -> Result<Image, PivError> 
             cam.m_per_px, cam.width, cam.height
         )));
     }
-    if !(cam.noise_sigma >= 0.0) || !(0.0..=1.0).contains(&cam.ambient) {
-        return Err(PivError::Settings(
-            "render: noise_sigma must be ≥ 0 and ambient in [0, 1]".into(),
-        ));
-    }
-    let mut order: Vec<usize> = (0..n).collect();
+    Ok(())
+}
+
+/// Drawing order: far first, near last (drawn on top); ties keep the input order.
+fn draw_order(p: &ParticleSlice) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..p.x.len()).collect();
     if let Some(d) = p.depth {
-        // Far first, near last (drawn on top); ties keep the input order.
         order.sort_by(|&i, &j| d[j].total_cmp(&d[i]));
     }
-    let mut img = Image::new(cam.width, cam.height);
-    img.data.iter_mut().for_each(|g| *g = cam.background as f32);
-    let (w, h) = (cam.width as f64, cam.height as f64);
-    for &i in &order {
+    order
+}
+
+/// The image disc of particle `i`: centre (cx, cy) and radius r [px] (at least 1 px), and the
+/// pixel box that may be covered; `None` when it lies outside the frame.
+struct Disc {
+    cx: f64,
+    cy: f64,
+    r: f64,
+    cols: (usize, usize),
+    rows: (usize, usize),
+}
+
+impl Disc {
+    fn of(p: &ParticleSlice, i: usize, cam: &Camera) -> Option<Disc> {
+        let (w, h) = (cam.width as f64, cam.height as f64);
         let (cx, cy) = cam.to_pixel(p.x[i], p.z[i]);
         let r = (p.radius[i] / cam.m_per_px).max(1.0);
         if !(cx.is_finite() && cy.is_finite() && r.is_finite())
@@ -131,20 +141,54 @@ pub fn render_frame(p: &ParticleSlice, cam: &Camera) -> Result<Image, PivError> 
             || cx - r > w
             || cy - r > h
         {
-            continue;
+            return None;
         }
+        Some(Disc {
+            cx,
+            cy,
+            r,
+            cols: (
+                ((cx - r - 1.0).floor().max(0.0)) as usize,
+                ((cx + r + 1.0).ceil().min(w - 1.0)) as usize,
+            ),
+            rows: (
+                ((cy - r - 1.0).floor().max(0.0)) as usize,
+                ((cy + r + 1.0).ceil().min(h - 1.0)) as usize,
+            ),
+        })
+    }
+
+    /// Coverage of the pixel (col, row): the disc edge anti-aliased over one pixel, and the
+    /// distance of the pixel centre from the disc centre [px].
+    #[inline]
+    fn alpha(&self, col: usize, row: usize) -> (f64, f64) {
+        let d = (col as f64 + 0.5 - self.cx).hypot(row as f64 + 0.5 - self.cy);
+        ((self.r - d + 0.5).clamp(0.0, 1.0), d)
+    }
+}
+
+/// Renders one 8-bit frame (grey values 0–255 as `f32`).
+pub fn render_frame(p: &ParticleSlice, cam: &Camera) -> Result<Image, PivError> {
+    check_slice(p, cam)?;
+    if !(cam.noise_sigma >= 0.0) || !(0.0..=1.0).contains(&cam.ambient) {
+        return Err(PivError::Settings(
+            "render: noise_sigma must be ≥ 0 and ambient in [0, 1]".into(),
+        ));
+    }
+    let mut img = Image::new(cam.width, cam.height);
+    img.data.iter_mut().for_each(|g| *g = cam.background as f32);
+    for i in draw_order(p) {
+        let Some(disc) = Disc::of(p, i, cam) else {
+            continue;
+        };
+        let r = disc.r;
         let b = p.brightness.map_or(1.0, |b| b[i]);
-        let (hx, hy, hs) = (cx - 0.3 * r, cy - 0.3 * r, 0.2 * r);
-        let c0 = ((cx - r - 1.0).floor().max(0.0)) as usize;
-        let c1 = ((cx + r + 1.0).ceil().min(w - 1.0)) as usize;
-        let r0 = ((cy - r - 1.0).floor().max(0.0)) as usize;
-        let r1 = ((cy + r + 1.0).ceil().min(h - 1.0)) as usize;
-        for row in r0..=r1 {
+        let (hx, hy, hs) = (disc.cx - 0.3 * r, disc.cy - 0.3 * r, 0.2 * r);
+        for row in disc.rows.0..=disc.rows.1 {
             let py = row as f64 + 0.5;
-            for col in c0..=c1 {
+            for col in disc.cols.0..=disc.cols.1 {
                 let px = col as f64 + 0.5;
-                let d = (px - cx).hypot(py - cy);
-                let alpha = (r - d + 0.5).clamp(0.0, 1.0);
+                let (alpha, d) = disc.alpha(col, row);
                 if alpha <= 0.0 {
                     continue;
                 }
@@ -171,6 +215,165 @@ pub fn render_frame(p: &ParticleSlice, cam: &Camera) -> Result<Image, PivError> 
         *g = ((*g as f64 + nz).round().clamp(0.0, 255.0)) as f32;
     }
     Ok(img)
+}
+
+/// Marker of a pixel that shows no particle in [`visible_particles`].
+pub const NO_PARTICLE: u32 = u32::MAX;
+
+/// Which particle each pixel shows: `ids[row * width + col]` = the index of the particle on
+/// top there (coverage ≥ ½, the same discs and drawing order as [`render_frame`]), or
+/// [`NO_PARTICLE`] for background. What a camera frame's grey pattern is made of, so that the
+/// velocity a PIV window should see is the pixel-weighted mean of the visible particles.
+pub fn visible_particles(p: &ParticleSlice, cam: &Camera) -> Result<Vec<u32>, PivError> {
+    check_slice(p, cam)?;
+    let mut ids = vec![NO_PARTICLE; cam.width * cam.height];
+    for i in draw_order(p) {
+        let Some(disc) = Disc::of(p, i, cam) else {
+            continue;
+        };
+        for row in disc.rows.0..=disc.rows.1 {
+            for col in disc.cols.0..=disc.cols.1 {
+                if disc.alpha(col, row).0 >= 0.5 {
+                    ids[row * cam.width + col] = i as u32;
+                }
+            }
+        }
+    }
+    Ok(ids)
+}
+
+/// Column header of a particle table ([`write_particle_table`]).
+pub const PARTICLE_TABLE_HEADER: &str = "x_m,z_m,depth_m,radius_m,vx_m_s,vz_m_s";
+
+/// The particles of one rendered frame with their velocities: what the camera saw, for the
+/// comparison of a PIV field with the simulation ([`crate::truth`]). SI units, z upward.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ParticleTable {
+    /// Position along the spreading direction [m].
+    pub x: Vec<f64>,
+    /// Height, upward [m].
+    pub z: Vec<f64>,
+    /// Distance from the glass [m] (0 when the renderer was given none).
+    pub depth: Vec<f64>,
+    /// Radius [m].
+    pub radius: Vec<f64>,
+    /// Velocity along x [m/s].
+    pub vx: Vec<f64>,
+    /// Velocity along z (upward) [m/s].
+    pub vz: Vec<f64>,
+}
+
+impl ParticleTable {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether the table is empty.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The slice to render (depth as given, nominal brightness).
+    pub fn slice(&self) -> ParticleSlice<'_> {
+        ParticleSlice {
+            x: &self.x,
+            z: &self.z,
+            radius: &self.radius,
+            brightness: None,
+            depth: Some(&self.depth),
+        }
+    }
+
+    /// Reads a table written by [`write_particle_table`]; errors name the file, line and column.
+    pub fn read(path: &std::path::Path) -> Result<ParticleTable, PivError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| PivError::file(path, format!("cannot read: {e}")))?;
+        ParticleTable::from_csv_str(&text)
+            .map_err(|m| PivError::file(path, m))
+    }
+
+    /// Parses the CSV text of [`write_particle_table`] (header line first, `#` comments).
+    pub fn from_csv_str(text: &str) -> Result<ParticleTable, String> {
+        let mut t = ParticleTable::default();
+        let mut header = false;
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if !header {
+                if line != PARTICLE_TABLE_HEADER {
+                    return Err(format!(
+                        "line {}: expected the header `{PARTICLE_TABLE_HEADER}`",
+                        n + 1
+                    ));
+                }
+                header = true;
+                continue;
+            }
+            let mut row = [0.0f64; 6];
+            let mut fields = line.split(',');
+            for (c, slot) in row.iter_mut().enumerate() {
+                let f = fields.next().ok_or_else(|| {
+                    format!("line {}: 6 columns expected, found {c}", n + 1)
+                })?;
+                *slot = f
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format!("line {}, column {}: `{}` is not a finite number", n + 1, c + 1, f.trim())
+                    })?;
+            }
+            if fields.next().is_some() {
+                return Err(format!("line {}: more than 6 columns", n + 1));
+            }
+            if !(row[3] > 0.0) {
+                return Err(format!("line {}, column 4: radius must be > 0", n + 1));
+            }
+            t.x.push(row[0]);
+            t.z.push(row[1]);
+            t.depth.push(row[2]);
+            t.radius.push(row[3]);
+            t.vx.push(row[4]);
+            t.vz.push(row[5]);
+        }
+        if !header {
+            return Err(format!("empty; expected the header `{PARTICLE_TABLE_HEADER}`"));
+        }
+        Ok(t)
+    }
+}
+
+/// Writes the particles of a rendered frame with their velocities `vx`, `vz` [m/s] (z upward)
+/// as CSV ([`PARTICLE_TABLE_HEADER`], values in shortest round-trip form), so that a PIV field
+/// of the frames can be compared with the simulation ([`crate::truth`]). The simulator writes
+/// one beside each frame, with the frame's stem (`frame_00003.png` → `frame_00003.csv`).
+pub fn write_particle_table(
+    path: &std::path::Path,
+    p: &ParticleSlice,
+    vx: &[f64],
+    vz: &[f64],
+) -> Result<(), PivError> {
+    let n = p.x.len();
+    if p.z.len() != n || p.radius.len() != n || vx.len() != n || vz.len() != n
+        || p.depth.is_some_and(|d| d.len() != n)
+    {
+        return Err(PivError::file(path, "particle slices differ in length"));
+    }
+    let mut out = String::with_capacity(64 * (n + 1));
+    out.push_str(PARTICLE_TABLE_HEADER);
+    out.push('\n');
+    for i in 0..n {
+        let d = p.depth.map_or(0.0, |d| d[i]);
+        out.push_str(&format!(
+            "{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            p.x[i], p.z[i], d, p.radius[i], vx[i], vz[i]
+        ));
+    }
+    std::fs::write(path, out).map_err(|e| PivError::file(path, format!("cannot write: {e}")))
 }
 
 #[cfg(test)]

@@ -280,6 +280,12 @@ impl Renderer {
         let img = piv::render::render_frame(&slice, &cam).map_err(|e| e.to_string())?;
         let path = self.dir.join(format!("frame_{:05}.png", self.written));
         img.save(&path, false).map_err(|e| e.to_string())?;
+        // Hook for `tribospread piv --compare-sim` (owner of this hook: piv/): the rendered
+        // particles with their velocities beside the frame (`frame_NNNNN.csv`).
+        let vx: Vec<f64> = sel.iter().map(|&i| fr.v[i][0]).collect();
+        let vz: Vec<f64> = sel.iter().map(|&i| fr.v[i][2]).collect();
+        piv::render::write_particle_table(&path.with_extension("csv"), &slice, &vx, &vz)
+            .map_err(|e| e.to_string())?;
         self.written += 1;
         Ok(())
     }

@@ -228,6 +228,23 @@ impl NeighborList {
         extra: f64,
         remap: Option<&[u32]>,
     ) {
+        self.build_excluding(grid, domain, x, r, extra, remap, None)
+    }
+
+    /// As [`Self::build`], but pairs of spheres with the same `body` label (members of one rigid
+    /// clump, see [`crate::rigid::clumps`]) are left out of the list: a rigid body exerts no
+    /// contact force on itself, and the pair loop never sees such a pair.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_excluding(
+        &mut self,
+        grid: &Grid,
+        domain: &Domain,
+        x: &[Vec3],
+        r: &[f64],
+        extra: f64,
+        remap: Option<&[u32]>,
+        body: Option<&[u32]>,
+    ) {
         let n = x.len();
         // 1. collect the touched pairs of the old list, in new indices, sorted
         let mut old: Vec<(u32, u32, ContactHistory)> = Vec::new();
@@ -276,6 +293,7 @@ impl NeighborList {
                 for i in lo..hi {
                     let xi = x[i];
                     let ri = r[i];
+                    let bi = body.map(|b| b[i]);
                     let cx = grid.coord(&xi, 0) as i64;
                     let cy = grid.coord(&xi, 1) as i64;
                     let cz = grid.coord(&xi, 2) as i64;
@@ -307,6 +325,11 @@ impl NeighborList {
                                 {
                                     if (jj as usize) <= i {
                                         continue;
+                                    }
+                                    if let (Some(bi), Some(b)) = (bi, body) {
+                                        if b[jj as usize] == bi {
+                                            continue;
+                                        }
                                     }
                                     let xj = x[jj as usize];
                                     let mut d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];

@@ -1,5 +1,7 @@
 //! Output: VTK XML PolyData frames (`.vtp`, one vertex per particle with radius, velocity,
-//! angular velocity, force, charge, material, id) collected by a ParaView `.pvd` file, and CSV
+//! angular velocity, force, charge, material, id, and `body`: the stable id of the rigid body
+//! the sphere belongs to — its own id for a plain sphere, the clump's for every member of a
+//! clump) collected by a ParaView `.pvd` file, and CSV
 //! time series of global metrics with units in the header.
 
 use crate::world::World;
@@ -51,9 +53,10 @@ pub fn write_vtp(world: &World, path: &Path) -> Result<(), String> {
             "id",
             IOBuffer::I64(s.id.iter().map(|&i| i as i64).collect()),
         ),
+        // stable body id: a plain sphere's own id, the clump's id for every member of a clump
         scalar_attr(
             "body",
-            IOBuffer::I64(s.body.iter().map(|&i| i as i64).collect()),
+            IOBuffer::I64(world.body_ids().iter().map(|&i| i as i64).collect()),
         ),
     ];
     if let Some(c) = world.charge.as_ref().filter(|c| c.transferred_c.len() == n) {
@@ -197,14 +200,14 @@ fn csv_value(w: &World, k: usize) -> String {
     match k {
         0 => w.step.to_string(),
         1 => format!("{:.9e}", w.time),
-        2 => format!("{:.9e}", w.spheres.kinetic_energy()),
-        3 => format!("{:.9e}", w.spheres.rotational_energy()),
+        2 => format!("{:.9e}", w.kinetic_energy().0),
+        3 => format!("{:.9e}", w.kinetic_energy().1),
         4 => format!("{:.6}", w.coordination()),
         5 => w.stats.contacts.to_string(),
         6 => w.stats.wall_contacts.to_string(),
         7 => format!("{:.6e}", w.stats.max_overlap_ratio),
         8 => w.nlist.builds.to_string(),
-        9 => format!("{:.9e}", w.spheres.momentum()[0]),
+        9 => format!("{:.9e}", w.momentum()[0]),
         _ => format!("{:.9e}", w.spheres.charge.iter().sum::<f64>()),
     }
 }

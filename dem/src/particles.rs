@@ -3,9 +3,9 @@
 //! The contact SPHERES carry the geometry the contact loop needs (position, velocity, angular
 //! velocity, radius, material); each sphere names the rigid BODY it belongs to in `body`. For a
 //! plain sphere `body[i] == i` and the sphere is its own body: it is integrated by the sphere
-//! integrator with its own mass and inertia. Multi-sphere clumps (a later issue) will mark their
-//! member spheres with the clump's body index, sum the members' forces and torques to the body and
-//! move the members rigidly; the contact loop does not change.
+//! integrator with its own mass and inertia. The members of a multi-sphere clump carry the label
+//! `MEMBER | c` of clump c ([`crate::rigid::clumps`]); the world sums their forces and torques to
+//! the clump and moves them rigidly; the contact loop does not change.
 
 use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
@@ -95,9 +95,12 @@ impl Spheres {
         p(&mut self.charge, order);
         p(&mut self.force, order);
         p(&mut self.torque, order);
-        // plain spheres stay their own bodies
+        p(&mut self.body, order);
+        // plain spheres stay their own bodies; clump members keep their clump label
         for (k, b) in self.body.iter_mut().enumerate() {
-            *b = k as u32;
+            if *b & crate::rigid::clumps::MEMBER == 0 {
+                *b = k as u32;
+            }
         }
     }
 

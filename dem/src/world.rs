@@ -9,6 +9,16 @@
 //! 4. second half kick, and the stability guard (non-finite state, overlap above a fraction of
 //!    the radius) that names the particle, the step and the likely cause.
 //!
+//! Rigid multi-sphere clumps ([`crate::rigid::clumps`]): their members are ordinary spheres of
+//! the contact loop. After the sphere kick–drift, each clump is kicked with the wrench of its
+//! members, drifted (translation, and rotation by the symplectic splitting of
+//! [`crate::rigid::rotation`]) and its members are placed rigidly (x, v, ω); after the force
+//! evaluation the members' forces and torques are summed to the clump in a fixed order, and the
+//! second half kick sets the members' velocities. Intra-clump pairs are left out of the
+//! neighbour list when it is built. The damping of a contact sees the clump's mass as the
+//! member's mass ([`World::contact_mass`]); the time step is the Rayleigh time of the smallest
+//! sphere, members included. Plain spheres take the same path as without clumps.
+//!
 //! Determinism: pair forces are summed to each particle in the order of the pair list, which is
 //! a pure function of the state. With one thread the loop scatters directly; with more threads
 //! the pairs are evaluated in parallel into a buffer and gathered per particle in the same
@@ -19,6 +29,11 @@ use crate::contact::{resolve, ContactGeometry, ContactHistory, ContactModel, Pai
 use crate::material::{rayleigh_time, Material, PairProps};
 use crate::neighbor::{Domain, Grid, NeighborList};
 use crate::particles::Spheres;
+use crate::powder::clump::ClumpTemplate;
+use crate::powder::insert::Insertion;
+use crate::rigid::body::BodyState;
+use crate::rigid::clumps::{clump_of, member_label, Clumps};
+use crate::rigid::quat::Quat;
 use crate::vec3::{add, scale, sub, Vec3};
 use crate::walls::Wall;
 use rayon::prelude::*;
@@ -151,6 +166,20 @@ pub struct World {
     pub field: Option<crate::field::FieldStage>,
     /// Triboelectric charge stage (`None` = off; see [`crate::charge`]).
     pub charge: Option<crate::charge::ChargeStage>,
+    /// Rigid multi-sphere clumps (their members are spheres of `spheres`).
+    pub clumps: Clumps,
+    /// Mass each sphere shows the contact laws (its own; a clump member: the clump's), kg.
+    #[serde(skip)]
+    contact_mass: Vec<f64>,
+}
+
+/// What a body added by [`WorldBuilder::insertion`] became.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placed {
+    /// A plain sphere (index into [`World::spheres`]).
+    Sphere(usize),
+    /// A clump (index into [`World::clumps`]).
+    Clump(usize),
 }
 
 /// Builds a [`World`] in code.
@@ -168,6 +197,7 @@ pub struct WorldBuilder {
     skin: Option<f64>,
     max_overlap_fraction: f64,
     sort_every: u64,
+    clumps: Clumps,
 }
 
 impl WorldBuilder {
@@ -186,6 +216,7 @@ impl WorldBuilder {
             skin: None,
             max_overlap_fraction: 0.2,
             sort_every: 1000,
+            clumps: Clumps::default(),
         }
     }
 
@@ -245,6 +276,132 @@ impl WorldBuilder {
     ) -> usize {
         self.spheres
             .push(id, material, x, v, omega, radius, density)
+    }
+
+    /// Adds a rigid clump at rest: `template` (at its real size, body frame = principal frame,
+    /// e.g. from [`crate::powder::ShapeLibrary`] scaled with
+    /// [`ClumpTemplate::scaled_to_diameter`]) with its centre of mass at `position` and
+    /// orientation `orientation` (body → world). Mass and inertia are the template's, rescaled
+    /// to the density of `material`. Returns the clump index (into [`World::clumps`]).
+    pub fn clump(
+        &mut self,
+        material: u16,
+        position: Vec3,
+        orientation: Quat,
+        template: &ClumpTemplate,
+    ) -> usize {
+        self.clump_with(
+            material,
+            position,
+            orientation,
+            [0.0; 3],
+            [0.0; 3],
+            template,
+        )
+    }
+
+    /// Adds a rigid clump with a centre-of-mass velocity (m/s) and a world angular velocity
+    /// (rad/s); see [`Self::clump`].
+    pub fn clump_with(
+        &mut self,
+        material: u16,
+        position: Vec3,
+        orientation: Quat,
+        velocity: Vec3,
+        omega: Vec3,
+        template: &ClumpTemplate,
+    ) -> usize {
+        let density = self
+            .materials
+            .get(material as usize)
+            .map(|m| m.density)
+            .unwrap_or(f64::NAN);
+        let k = density / template.density;
+        let mut b = BodyState::at_rest(
+            position,
+            orientation.normalized(),
+            template.mass * k,
+            template.inertia.map(|i| i * k),
+        );
+        b.velocity = velocity;
+        b.set_angular_velocity(omega);
+        let members: Vec<(Vec3, f64)> = template
+            .spheres
+            .iter()
+            .map(|m| (m.centre, m.radius))
+            .collect();
+        self.push_clump(material, b, &members)
+    }
+
+    /// Adds every body of a rain insertion ([`crate::powder::insert::rain`]) of `material`:
+    /// one-member bodies as plain spheres (the fast path), the others as clumps. `templates` are
+    /// the templates the insertion was made from (their density is rescaled to the material's).
+    /// Returns what each placed body became, in the order of `placed.bodies`.
+    pub fn insertion(
+        &mut self,
+        material: u16,
+        placed: &Insertion,
+        templates: &[ClumpTemplate],
+    ) -> Vec<Placed> {
+        let density = self
+            .materials
+            .get(material as usize)
+            .map(|m| m.density)
+            .unwrap_or(f64::NAN);
+        let mut out = Vec::with_capacity(placed.bodies.len());
+        for b in &placed.bodies {
+            let members = &placed.spheres[b.first_sphere..b.first_sphere + b.sphere_count];
+            let t_density = templates
+                .get(b.template)
+                .map(|t| t.density)
+                .unwrap_or(density);
+            let k = density / t_density;
+            if members.len() == 1 {
+                let m = &members[0];
+                out.push(Placed::Sphere(
+                    self.sphere_with(material, m.centre, b.velocity, [0.0; 3], m.radius),
+                ));
+            } else {
+                let mut st = BodyState::at_rest(
+                    b.position,
+                    b.orientation,
+                    b.mass * k,
+                    b.inertia.map(|i| i * k),
+                );
+                st.velocity = b.velocity;
+                let mm: Vec<(Vec3, f64)> =
+                    members.iter().map(|m| (m.body_offset, m.radius)).collect();
+                out.push(Placed::Clump(self.push_clump(material, st, &mm)));
+            }
+        }
+        out
+    }
+
+    /// Member spheres of a clump: (offset in the body frame, radius); mass shares by volume.
+    fn push_clump(&mut self, material: u16, b: BodyState, members: &[(Vec3, f64)]) -> usize {
+        let c = self.clumps.len();
+        let vsum: f64 = members.iter().map(|m| m.1 * m.1 * m.1).sum();
+        let w = b.angular_velocity();
+        let mut entries = Vec::with_capacity(members.len());
+        let first_id = self.spheres.len() as u64 + 1;
+        for &(off, r) in members {
+            let rw = b.orientation.rotate(off);
+            let x = add(b.position, rw);
+            let v = add(b.velocity, crate::rigid::cross(w, rw));
+            let id = self.spheres.len() as u64 + 1;
+            let i = self.spheres.push(id, material, x, v, w, r, 1.0);
+            let share = b.mass * r * r * r / vsum;
+            self.spheres.mass[i] = share;
+            self.spheres.inertia[i] = 0.4 * share * r * r;
+            self.spheres.body[i] = member_label(c);
+            entries.push((i as u32, off));
+        }
+        self.clumps.push(first_id, b, &entries)
+    }
+
+    /// The clumps added so far.
+    pub fn clumps(&self) -> &Clumps {
+        &self.clumps
     }
 
     /// Adds a wall.
@@ -358,6 +515,22 @@ impl WorldBuilder {
                 ));
             }
         }
+        for (c, b) in self.clumps.state.iter().enumerate() {
+            let ok = b.mass.is_finite()
+                && b.mass > 0.0
+                && b.inertia.iter().all(|&i| i.is_finite() && i > 0.0)
+                && b.position
+                    .iter()
+                    .chain(b.velocity.iter())
+                    .all(|x| x.is_finite())
+                && b.angular_momentum.iter().all(|x| x.is_finite());
+            if !ok {
+                return Err(format!(
+                    "clump {} (id {}): mass, inertia, position and velocity must be finite, mass and inertia > 0 (mass {:e} kg, inertia {:?} kg·m²)",
+                    c, self.clumps.id[c], b.mass, b.inertia
+                ));
+            }
+        }
         for w in &self.walls {
             if w.material as usize >= nm {
                 return Err(format!(
@@ -457,6 +630,8 @@ impl WorldBuilder {
             times: StageTimes::default(),
             field: None,
             charge: None,
+            clumps: self.clumps,
+            contact_mass: Vec::new(),
         };
         world.prepare()?;
         world.rebuild(world.sort_every > 0)?;
@@ -493,7 +668,98 @@ impl World {
         if !self.nlist.start.is_empty() {
             self.nlist.build_reverse(self.spheres.len());
         }
+        self.update_contact_mass();
         Ok(())
+    }
+
+    /// Mass each sphere shows the contact laws, kg: its own for a plain sphere, its clump's for a
+    /// clump member (the body mass enters the effective mass of the damping, as in LIGGGHTS
+    /// `fix multisphere`). Indexed like [`World::spheres`].
+    pub fn contact_mass(&self) -> &[f64] {
+        &self.contact_mass
+    }
+
+    fn update_contact_mass(&mut self) {
+        let s = &self.spheres;
+        self.contact_mass.clear();
+        self.contact_mass
+            .extend(
+                s.mass
+                    .iter()
+                    .zip(s.body.iter())
+                    .map(|(&m, &b)| match clump_of(b) {
+                        Some(c) => self.clumps.state.get(c).map_or(m, |st| st.mass),
+                        None => m,
+                    }),
+            );
+    }
+
+    /// Dense body index of every sphere (plain spheres and clumps numbered together: plain
+    /// sphere i → its rank among plain spheres, clump c → plain count + c), and the number of
+    /// bodies. For measurements that work per particle (`measure::Snapshot::bodies`).
+    pub fn body_indices(&self) -> (Vec<usize>, usize) {
+        let s = &self.spheres;
+        let mut out = vec![0usize; s.len()];
+        let mut plain = 0usize;
+        for (i, &b) in s.body.iter().enumerate() {
+            if clump_of(b).is_none() {
+                out[i] = plain;
+                plain += 1;
+            }
+        }
+        for (i, &b) in s.body.iter().enumerate() {
+            if let Some(c) = clump_of(b) {
+                out[i] = plain + c;
+            }
+        }
+        (out, plain + self.clumps.len())
+    }
+
+    /// Stable body id of every sphere: its own id for a plain sphere, the clump's id for a
+    /// member (what the VTK output writes as `body`).
+    pub fn body_ids(&self) -> Vec<u64> {
+        let s = &self.spheres;
+        s.body
+            .iter()
+            .zip(s.id.iter())
+            .map(|(&b, &id)| match clump_of(b) {
+                Some(c) => self.clumps.id.get(c).copied().unwrap_or(id),
+                None => id,
+            })
+            .collect()
+    }
+
+    /// Number of bodies: plain spheres plus clumps.
+    pub fn body_count(&self) -> usize {
+        self.spheres.len() - self.clumps.member.len() + self.clumps.len()
+    }
+
+    /// Linear momentum of all bodies Σ m v (plain spheres and clumps), kg·m/s.
+    pub fn momentum(&self) -> Vec3 {
+        let s = &self.spheres;
+        let mut p = self.clumps.momentum();
+        for i in 0..s.len() {
+            if clump_of(s.body[i]).is_none() {
+                for k in 0..3 {
+                    p[k] += s.mass[i] * s.v[i][k];
+                }
+            }
+        }
+        p
+    }
+
+    /// Kinetic energy of all bodies, translational and rotational, J.
+    pub fn kinetic_energy(&self) -> (f64, f64) {
+        let s = &self.spheres;
+        let (mut et, mut er) = self.clumps.kinetic_energy();
+        for i in 0..s.len() {
+            if clump_of(s.body[i]).is_none() {
+                let (v, w) = (s.v[i], s.omega[i]);
+                et += 0.5 * s.mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+                er += 0.5 * s.inertia[i] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            }
+        }
+        (et, er)
     }
 
     /// The mixed coefficients of material pair (a, b).
@@ -532,6 +798,9 @@ impl World {
                 inv[o as usize] = k as u32;
             }
             self.spheres.permute(&order);
+            if !self.clumps.is_empty() {
+                self.clumps.remap(&inv);
+            }
             let nw = self.walls.len();
             if nw > 0 {
                 let old = std::mem::take(&mut self.wall_hist);
@@ -544,14 +813,21 @@ impl World {
             remap = Some(inv);
             self.last_sort = self.step;
         }
-        self.nlist.build(
+        if !self.clumps.is_empty() {
+            self.clumps.wrap(&self.domain);
+        }
+        self.nlist.build_excluding(
             &grid,
             &self.domain,
             &self.spheres.x,
             &self.spheres.radius,
             extra,
             remap.as_deref(),
+            (!self.clumps.is_empty()).then_some(&self.spheres.body[..]),
         );
+        if remap.is_some() {
+            self.update_contact_mass();
+        }
         self.times.neighbor += t0.elapsed().as_secs_f64();
         Ok(())
     }
@@ -598,6 +874,11 @@ impl World {
                     .zip(m.iter().zip(inertia.iter()))
                     .for_each(kick_drift);
             }
+        }
+        if !self.clumps.is_empty() {
+            // clumps: kick with the members' wrench, drift, move the members rigidly
+            self.clumps.kick_drift(half, Some(dt));
+            self.clumps.place(&mut self.spheres, &self.domain, true);
         }
         self.time += dt;
         self.step += 1;
@@ -670,6 +951,12 @@ impl World {
                     .fold(false, |a, b| a | b)
             }
         };
+        let bad = bad
+            || (!self.clumps.is_empty() && {
+                self.clumps.kick_drift(half, None);
+                self.clumps.place(&mut self.spheres, &self.domain, false);
+                self.clumps.first_non_finite().is_some()
+            });
         self.times.integrate += t2.elapsed().as_secs_f64();
         if bad {
             return Err(self.non_finite_error());
@@ -741,11 +1028,15 @@ impl World {
     fn compute_forces_with(&mut self, dt_hist: f64) {
         let t0 = std::time::Instant::now();
         let n = self.spheres.len();
+        if self.contact_mass.len() != n {
+            self.update_contact_mass();
+        }
         {
             // the invariant the unchecked reads of the pair loop rely on
             let s = &self.spheres;
             assert!(
                 [
+                    self.contact_mass.len(),
                     s.v.len(),
                     s.omega.len(),
                     s.radius.len(),
@@ -808,11 +1099,15 @@ impl World {
             f.apply(self);
             self.field = Some(f);
         }
+        if !self.clumps.is_empty() {
+            self.clumps.wrench(&self.spheres, self.gravity);
+        }
     }
 
     fn pairs_serial(&mut self, stats: &mut StepStats, dt_hist: f64) {
         let ctx = PairCtx::new(
             &self.domain,
+            &self.contact_mass,
             &self.coeffs,
             self.materials.len(),
             &self.model,
@@ -869,6 +1164,7 @@ impl World {
     fn pairs_parallel(&mut self, stats: &mut StepStats, dt_hist: f64) {
         let ctx = PairCtx::new(
             &self.domain,
+            &self.contact_mass,
             &self.coeffs,
             self.materials.len(),
             &self.model,
@@ -973,7 +1269,7 @@ impl World {
             &s.v,
             &s.omega,
             &s.radius,
-            &s.mass,
+            &self.contact_mass,
             &s.material,
             &s.charge,
         );
@@ -1070,7 +1366,7 @@ impl World {
         for i in 0..s.len() {
             for k in nl.start[i] as usize..nl.start[i + 1] as usize {
                 let j = nl.j[k] as usize;
-                if let Some(g) = geometry(&self.domain, s, i, j) {
+                if let Some(g) = geometry(&self.domain, s, &self.contact_mass, i, j) {
                     if g.delta > 0.0 {
                         f(i, j, &nl.hist[k], &g);
                     }
@@ -1092,7 +1388,7 @@ impl World {
         for i in 0..s.len() {
             for k in nl.start[i] as usize..nl.start[i + 1] as usize {
                 let j = nl.j[k] as usize;
-                if let Some(g) = geometry(&self.domain, s, i, j) {
+                if let Some(g) = geometry(&self.domain, s, &self.contact_mass, i, j) {
                     if g.delta > 0.0 {
                         let c = &self.coeffs[s.material[i] as usize * nm + s.material[j] as usize];
                         let mut h = nl.hist[k];
@@ -1135,7 +1431,7 @@ impl World {
                     n: c.n,
                     delta: c.delta,
                     r_eff: s.radius[i],
-                    m_eff: s.mass[i],
+                    m_eff: self.contact_mass[i],
                     lever_i: s.radius[i] - 0.5 * c.delta,
                     lever_j: 0.0,
                     vr: sub(s.v[i], c.velocity),
@@ -1152,7 +1448,13 @@ impl World {
 
 /// Geometry of pair (i, j) if they overlap or are within reach (δ > −∞ means always computed).
 #[inline(always)]
-fn geometry(domain: &Domain, s: &Spheres, i: usize, j: usize) -> Option<ContactGeometry> {
+fn geometry(
+    domain: &Domain,
+    s: &Spheres,
+    mass: &[f64],
+    i: usize,
+    j: usize,
+) -> Option<ContactGeometry> {
     let xi = s.x[i];
     let xj = s.x[j];
     let mut d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
@@ -1167,8 +1469,8 @@ fn geometry(domain: &Domain, s: &Spheres, i: usize, j: usize) -> Option<ContactG
     let rinv = 1.0 / r;
     let n = [d[0] * rinv, d[1] * rinv, d[2] * rinv];
     let delta = ri + rj - r;
-    let mi = s.mass[i];
-    let mj = s.mass[j];
+    let mi = mass[i];
+    let mj = mass[j];
     let wi = s.omega[i];
     let wj = s.omega[j];
     Some(ContactGeometry {
@@ -1198,6 +1500,8 @@ fn parallel() -> bool {
 struct PairCtx<'a> {
     /// Periodic length per axis (0 = not periodic).
     period: Vec3,
+    /// Contact mass of each sphere ([`World::contact_mass`]).
+    mass: &'a [f64],
     coeffs: &'a [PairCoeffs],
     nm: usize,
     model: &'a ContactModel,
@@ -1209,6 +1513,7 @@ struct PairCtx<'a> {
 impl<'a> PairCtx<'a> {
     fn new(
         domain: &'a Domain,
+        mass: &'a [f64],
         coeffs: &'a [PairCoeffs],
         nm: usize,
         model: &'a ContactModel,
@@ -1223,6 +1528,7 @@ impl<'a> PairCtx<'a> {
         }
         PairCtx {
             period,
+            mass,
             coeffs,
             nm,
             model,
@@ -1279,8 +1585,8 @@ impl<'a> PairCtx<'a> {
         let rinv = 1.0 / r;
         let n = [d[0] * rinv, d[1] * rinv, d[2] * rinv];
         let delta = ri + rj - r;
-        let mi = at!(s.mass, i);
-        let mj = at!(s.mass, j);
+        let mi = at!(self.mass, i);
+        let mj = at!(self.mass, j);
         let wi = at!(s.omega, i);
         let wj = at!(s.omega, j);
         let g = ContactGeometry {

@@ -12,12 +12,14 @@
 //!   (Miller et al. 2002) writes in quaternion–momentum variables.
 //! - [`body`]: a rigid body's state, velocity-Verlet kick/drift, its members' positions and
 //!   velocities, and the wrench of the members' contact forces on the body.
+//! - [`clumps`]: the world's table of multi-sphere clumps (members are contact spheres).
 //!
 //! Conventions: the body frame of a clump is its principal frame with the origin at the centre
 //! of mass, so its inertia tensor is `diag(I1, I2, I3)`; angular momentum is carried in the
 //! world frame, where torques are summed.
 
 pub mod body;
+pub mod clumps;
 pub mod inertia;
 pub mod quat;
 pub mod rotation;

@@ -1,0 +1,307 @@
+//! Rigid multi-sphere clumps in the contact loop: rigid-body impact against the impulse closed
+//! form, no self-contact, momentum conservation in clump–clump collisions, a rod resting on a
+//! flat with the engine's contact law.
+
+use dem::powder::clump::{ClumpTemplate, Sphere};
+use dem::prelude::*;
+use dem::rigid::quat::Quat;
+use dem::rigid::{cross, dot, norm, sub};
+
+const RHO: f64 = 7970.0;
+const R: f64 = 50e-6;
+
+fn steel() -> Material {
+    Material::new("steel", RHO, 193e9, 0.265).softened(193e6)
+}
+
+fn open_box() -> Domain {
+    Domain {
+        lo: [-2e-3; 3],
+        hi: [2e-3; 3],
+        periodic: [false; 3],
+    }
+}
+
+/// A straight rod of `n` equal spheres of radius R, centres `spacing` apart.
+fn rod(n: usize, spacing: f64) -> ClumpTemplate {
+    let spheres: Vec<Sphere> = (0..n)
+        .map(|k| Sphere {
+            centre: [(k as f64 - 0.5 * (n - 1) as f64) * spacing, 0.0, 0.0],
+            radius: R,
+        })
+        .collect();
+    ClumpTemplate::new(&spheres, RHO).unwrap()
+}
+
+/// A bent, asymmetric 3-sphere clump (unequal radii).
+fn bent() -> ClumpTemplate {
+    ClumpTemplate::new(
+        &[
+            Sphere {
+                centre: [0.0, 0.0, 0.0],
+                radius: R,
+            },
+            Sphere {
+                centre: [70e-6, 0.0, 0.0],
+                radius: 0.7 * R,
+            },
+            Sphere {
+                centre: [-20e-6, 60e-6, 10e-6],
+                radius: 0.8 * R,
+            },
+        ],
+        RHO,
+    )
+    .unwrap()
+}
+
+/// A dumbbell tilted by 30° falls frictionless and elastically (e = 1) onto a plane: the lower
+/// member takes a vertical impulse J at lever r from the centre of mass; the impulse solution
+/// of the rigid body (Hertz contact time ≪ rotation time) is
+/// J = −2 v_c / (1/M + (r×n)·I⁻¹(r×n)), V' = V + J n/M, L' = L + r × J n.
+#[test]
+fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
+    let t = rod(2, 1.2 * R);
+    let mut b = WorldBuilder::new(open_box());
+    let m = b.material(steel());
+    b.default_pair(PairProps {
+        restitution: 1.0,
+        sliding_friction: 0.0,
+        rolling_friction: 0.0,
+        surface_energy: 0.0,
+    });
+    b.model(ContactModel {
+        tangential: false,
+        rolling: RollingLaw::Off,
+        cohesion: false,
+        ..ContactModel::default()
+    });
+    b.gravity([0.0; 3]);
+    // long axis (body x) tilted 30° about world y; lowest member 1 µm above the plane z = 0
+    let q = Quat::from_axis_angle([0.0, 1.0, 0.0], 30f64.to_radians());
+    let lowest = t
+        .world_spheres([0.0; 3], q)
+        .map(|s| s.centre[2] - s.radius)
+        .fold(f64::MAX, f64::min);
+    let v0 = [0.0, 0.0, -0.2];
+    let c = b.clump_with(m, [0.0, 0.0, -lowest + 1e-6], q, v0, [0.0; 3], &t);
+    b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], m));
+    let mut w = b.build().unwrap();
+    let body0 = w.clumps.state[c];
+    // expected: contact at the lower member's centre (lever to the contact point: the member
+    // centre's offset, its vertical part does not change r × n)
+    let lower = t
+        .spheres
+        .iter()
+        .map(|s| s.centre)
+        .min_by(|a, b| {
+            body0.member_position(*a)[2]
+                .partial_cmp(&body0.member_position(*b)[2])
+                .unwrap()
+        })
+        .unwrap();
+    let r = body0.orientation.rotate(lower);
+    let n = [0.0, 0.0, 1.0];
+    let rxn = cross(r, n);
+    // I⁻¹ in the world frame applied to rxn
+    let rb = body0.orientation.rotate_inverse(rxn);
+    let inv_i_rxn = body0.orientation.rotate([
+        rb[0] / t.inertia[0],
+        rb[1] / t.inertia[1],
+        rb[2] / t.inertia[2],
+    ]);
+    let vc = v0[2];
+    let jn = -2.0 * vc / (1.0 / t.mass + dot(rxn, inv_i_rxn));
+    let vz_expected = v0[2] + jn / t.mass;
+    let l_expected = cross(r, [0.0, 0.0, jn]);
+    let mut touched = false;
+    for _ in 0..200_000 {
+        w.step().unwrap();
+        if w.stats.wall_contacts > 0 {
+            touched = true;
+        } else if touched {
+            break;
+        }
+    }
+    assert!(touched);
+    let b1 = w.clumps.state[c];
+    let scale_v = v0[2].abs();
+    assert!(
+        (b1.velocity[2] - vz_expected).abs() < 0.01 * scale_v,
+        "V'z = {:e}, expected {vz_expected:e}",
+        b1.velocity[2]
+    );
+    assert!(b1.velocity[0].abs() < 1e-12 && b1.velocity[1].abs() < 1e-12);
+    assert!(
+        norm(sub(b1.angular_momentum, l_expected)) < 0.01 * norm(l_expected),
+        "L' = {:?}, expected {l_expected:?}",
+        b1.angular_momentum
+    );
+    // elastic: energy conserved through the bounce
+    let e0 = body0.kinetic_energy();
+    let e1 = b1.kinetic_energy();
+    assert!((e1 - e0).abs() < 1e-3 * e0, "energy {e0:e} -> {e1:e}");
+}
+
+/// Overlapping members of one clump never see each other: the neighbour list holds no pair,
+/// no force acts, the clump stays exactly at rest.
+#[test]
+fn members_of_one_clump_exert_no_force_on_each_other() {
+    let t = rod(4, 0.8 * R); // heavily overlapping members
+    let mut b = WorldBuilder::new(open_box());
+    let m = b.material(steel());
+    b.default_pair(PairProps {
+        restitution: 0.3,
+        sliding_friction: 0.5,
+        rolling_friction: 0.1,
+        surface_energy: 0.013,
+    });
+    b.gravity([0.0; 3]);
+    b.clump(
+        m,
+        [1e-4, 0.0, 0.0],
+        Quat::from_axis_angle([1.0, 1.0, 0.0], 0.3),
+        &t,
+    );
+    b.clump(m, [-3e-4, 1e-4, 0.0], Quat::IDENTITY, &bent());
+    let mut w = b.build().unwrap();
+    assert_eq!(w.nlist.len(), 0, "intra-clump pairs must not be listed");
+    let x0 = w.spheres.x.clone();
+    for _ in 0..2000 {
+        w.step().unwrap();
+    }
+    assert_eq!(w.stats.contacts, 0);
+    for (f, t) in w.spheres.force.iter().zip(w.spheres.torque.iter()) {
+        assert_eq!(*f, [0.0; 3]);
+        assert_eq!(*t, [0.0; 3]);
+    }
+    assert_eq!(w.spheres.x, x0);
+    for c in &w.clumps.state {
+        assert_eq!(c.velocity, [0.0; 3]);
+        assert_eq!(c.angular_momentum, [0.0; 3]);
+    }
+}
+
+/// Two asymmetric clumps and a sphere collide obliquely with friction, rolling resistance and
+/// cohesion, without walls or gravity: total linear momentum Σ M V is conserved to round-off,
+/// total angular momentum Σ (X × M V + L) to 1e-9 of its scale.
+#[test]
+fn clump_clump_collision_conserves_momentum() {
+    let mut b = WorldBuilder::new(open_box());
+    let m = b.material(steel());
+    b.default_pair(PairProps {
+        restitution: 0.4,
+        sliding_friction: 0.5,
+        rolling_friction: 0.1,
+        surface_energy: 0.013,
+    });
+    b.model(ContactModel {
+        twisting: true,
+        ..ContactModel::default()
+    });
+    b.gravity([0.0; 3]);
+    let a = b.clump_with(
+        m,
+        [-1.2e-4, 0.0, 0.0],
+        Quat::from_axis_angle([0.3, 1.0, 0.2], 0.7),
+        [0.3, 0.02, 0.0],
+        [0.0, 0.0, 200.0],
+        &bent(),
+    );
+    let c = b.clump_with(
+        m,
+        [1.2e-4, 30e-6, 10e-6],
+        Quat::from_axis_angle([1.0, 0.0, 0.5], 1.1),
+        [-0.3, 0.0, 0.01],
+        [100.0, 0.0, 0.0],
+        &rod(3, 1.1 * R),
+    );
+    b.sphere_with(m, [0.0, 2.0e-4, 0.0], [0.0, -0.3, 0.0], [0.0; 3], 0.8 * R);
+    let mut w = b.build().unwrap();
+    let total_l = |w: &World| {
+        let mut l = [0.0; 3];
+        for s in &w.clumps.state {
+            let p = [
+                s.mass * s.velocity[0],
+                s.mass * s.velocity[1],
+                s.mass * s.velocity[2],
+            ];
+            let own = cross(s.position, p);
+            for k in 0..3 {
+                l[k] += own[k] + s.angular_momentum[k];
+            }
+        }
+        let sp = &w.spheres;
+        for i in 0..sp.len() {
+            if dem::rigid::clumps::clump_of(sp.body[i]).is_none() {
+                let p = [
+                    sp.mass[i] * sp.v[i][0],
+                    sp.mass[i] * sp.v[i][1],
+                    sp.mass[i] * sp.v[i][2],
+                ];
+                let own = cross(sp.x[i], p);
+                for k in 0..3 {
+                    l[k] += own[k] + sp.inertia[i] * sp.omega[i][k];
+                }
+            }
+        }
+        l
+    };
+    let p0 = w.momentum();
+    let l0 = total_l(&w);
+    let pscale = w.clumps.state[a].mass * 0.3;
+    let lscale = pscale * 1e-4 + norm(w.clumps.state[c].angular_momentum);
+    let mut contacts = 0u64;
+    for _ in 0..60_000 {
+        w.step().unwrap();
+        contacts = contacts.max(w.stats.contacts);
+    }
+    assert!(contacts >= 1, "the bodies must collide");
+    let p1 = w.momentum();
+    let l1 = total_l(&w);
+    assert!(norm(sub(p1, p0)) < 1e-12 * pscale, "{p0:?} -> {p1:?}");
+    assert!(
+        norm(sub(l1, l0)) < 1e-9 * lscale,
+        "{l0:?} -> {l1:?} (scale {lscale:e})"
+    );
+}
+
+/// A three-sphere rod laid on a flat, with Hertz–Mindlin, friction, rolling resistance and DMT
+/// cohesion, settles and then stays at rest: over the last 20 000 steps its centre moves less
+/// than 1e-4 R sideways and it turns less than 1e-5 rad.
+#[test]
+fn rod_on_a_flat_stays_at_rest() {
+    let t = rod(3, 1.2 * R);
+    let mut b = WorldBuilder::new(open_box());
+    let m = b.material(steel());
+    b.default_pair(PairProps {
+        restitution: 0.3,
+        sliding_friction: 0.4,
+        rolling_friction: 0.1,
+        surface_energy: 0.013,
+    });
+    b.model(ContactModel {
+        twisting: true,
+        ..ContactModel::default()
+    });
+    let c = b.clump(m, [0.0, 0.0, R + 0.2e-6], Quat::IDENTITY, &t);
+    b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], m));
+    let mut w = b.build().unwrap();
+    for _ in 0..20_000 {
+        w.step().unwrap();
+    }
+    let s0 = w.clumps.state[c];
+    for _ in 0..20_000 {
+        w.step().unwrap();
+    }
+    let s1 = w.clumps.state[c];
+    let dx = ((s1.position[0] - s0.position[0]).powi(2)
+        + (s1.position[1] - s0.position[1]).powi(2))
+    .sqrt();
+    assert!(dx < 1e-4 * R, "sideways drift {dx:e} m");
+    let dq = s1.orientation.mul(s0.orientation.conj());
+    let angle = 2.0 * (dq.x * dq.x + dq.y * dq.y + dq.z * dq.z).sqrt().asin();
+    assert!(angle < 1e-5, "turned by {angle:e} rad");
+    assert!(norm(s1.velocity) < 1e-6, "{:?}", s1.velocity);
+    assert_eq!(w.stats.wall_contacts, 3, "all three members on the flat");
+}

@@ -484,7 +484,7 @@ pub fn plot(p: &Powder, plate: &Plate, diameters: &[f64], path: &Path) -> Result
         rows,
         series,
     };
-    let size = (900, 640);
+    let size = (1100, 640);
     match format {
         figure::Format::Svg => draw_chart(SVGBackend::new(path, size).into_drawing_area(), &data),
         figure::Format::Png => {
@@ -528,12 +528,28 @@ where
     let (lo, hi, ymin, ymax) = (*lo, *hi, *ymin, *ymax);
     {
         root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
-        let mut chart = ChartBuilder::on(&root)
+        // the legend sits in its own column right of the chart, so it hides no curve
+        let (width, _) = root.dim_in_pixel();
+        let (plot_area, legend_area) = root.split_horizontally(width.saturating_sub(250));
+        // labelled ticks: the usual sieve diameters on x, every decade on y
+        let x_ticks: Vec<f64> = [
+            10.0, 25.0, 30.0, 40.0, 50.0, 70.0, 100.0, 150.0, 180.0, 300.0, 500.0,
+        ]
+        .into_iter()
+        .filter(|&d| d >= lo * 1e6 && d <= hi * 1e6)
+        .collect();
+        let y_ticks: Vec<f64> = (ymin.log10().ceil() as i32..=ymax.log10().floor() as i32)
+            .map(|e| 10f64.powi(e))
+            .collect();
+        let mut chart = ChartBuilder::on(&plot_area)
             .caption(title.as_str(), (figure::FONT_FAMILY, 22))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
-            .build_cartesian_2d((lo * 1e6..hi * 1e6).log_scale(), (ymin..ymax).log_scale())
+            .build_cartesian_2d(
+                (lo * 1e6..hi * 1e6).log_scale().with_key_points(x_ticks),
+                (ymin..ymax).log_scale().with_key_points(y_ticks),
+            )
             .map_err(|e| format!("{e:?}"))?;
         chart
             .configure_mesh()
@@ -545,6 +561,7 @@ where
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(|e| format!("{e:?}"))?;
+        let mut drawn = Vec::new();
         for (i, (name, g)) in series.iter().enumerate() {
             let colour = if i < 8 {
                 figure::colour(i)
@@ -562,20 +579,26 @@ where
             }
             chart
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                .map_err(|e| format!("{e:?}"))?
-                .label(*name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-                });
+                .map_err(|e| format!("{e:?}"))?;
+            drawn.push((*name, colour));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((figure::FONT_FAMILY, 13))
-            .draw()
-            .map_err(|e| format!("{e:?}"))?;
+        let font = (figure::FONT_FAMILY, 14).into_font();
+        for (k, (name, colour)) in drawn.iter().enumerate() {
+            let y = 60 + 24 * k as i32;
+            legend_area
+                .draw(&PathElement::new(
+                    vec![(8, y), (36, y)],
+                    colour.stroke_width(3),
+                ))
+                .map_err(|e| format!("{e:?}"))?;
+            legend_area
+                .draw(&Text::new(
+                    name.to_string(),
+                    (44, y - 8),
+                    font.clone().color(&BLACK),
+                ))
+                .map_err(|e| format!("{e:?}"))?;
+        }
         root.present().map_err(|e| format!("{e:?}"))?;
         Ok(())
     }

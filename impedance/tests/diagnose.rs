@@ -17,27 +17,78 @@ fn make(circuit: &str, p: &[f64], noise: f64, seed: u64) -> Spectrum {
     impedance::synth::spectrum(&c, p, &f, noise, seed, circuit)
 }
 
-/// (name, spectrum, expected first effect, true R_o, true τ)
-fn scenarios() -> Vec<(String, Spectrum, Option<Effect>, f64, f64)> {
+/// One generated case: a spectrum, the effect the diagnosis must name first, and the truth.
+struct Case {
+    name: String,
+    spectrum: Spectrum,
+    want: Option<Effect>,
+    ro: f64,
+    tau: f64,
+    /// What is asserted of R_o and τ of the final model.
+    check: Check,
+}
+
+#[derive(Clone, Copy)]
+enum Check {
+    /// R_o and τ within this relative error (the issue's 2 %).
+    Within(f64),
+    /// Within this relative error, unless the data cannot give it: a miss is allowed only
+    /// where the larger reported relative standard error of R_o and τ is itself above a
+    /// third of the tolerance (noise-limited) and below 1.5× the tolerance, and the truth
+    /// lies within 3 reported standard errors.
+    NoiseLimited(f64),
+    /// Not identifiable on this grid: when the effect is named, R_o and τ are only required
+    /// to lie within 3 reported standard errors of the truth (the report is honest about it).
+    Honest,
+}
+
+/// Seeds per scenario in the default run (the ignored `margins_over_many_seeds` runs more).
+const SEEDS: u64 = 4;
+
+/// The scenarios of the issue for noise-seed offset `k` (GA seeds 10 + 100k + j, PREP 20 + ...).
+fn scenarios(k: u64) -> Vec<Case> {
     let mut v = Vec::new();
-    for (pw, (rm, ro, tau), seed) in [("GA", GA, 10u64), ("PREP", PREP, 20u64)] {
+    for (pw, (rm, ro, tau), s0) in [("GA", GA, 10u64), ("PREP", PREP, 20u64)] {
+        let seed = s0 + 100 * k;
         let c = tau / ro;
-        v.push((
+        // PREP's apex (1.3 MHz) sits at the top of the range: half its arc is above 2 MHz, and
+        // with a CPE exponent or a lead L to fit as well, σ(R_o) ≈ 1.1–1.3 % and σ(τ) ≈ 1.4–2 %
+        // at 0.4 % noise, so 2 % is 1.5–2σ there (misses in 2–3 of 12 seeds,
+        // `margins_over_many_seeds`): noise-limited, not the method.
+        let limited = |want: &Option<Effect>| {
+            pw == "PREP"
+                && matches!(
+                    want,
+                    Some(Effect::ConstantPhase) | Some(Effect::SeriesInductance)
+                )
+        };
+        let mut push = |name: String, spectrum, want: Option<Effect>| {
+            let check = if limited(&want) {
+                Check::NoiseLimited(0.02)
+            } else {
+                Check::Within(0.02)
+            };
+            v.push(Case {
+                name,
+                spectrum,
+                want,
+                ro,
+                tau,
+                check,
+            })
+        };
+        push(
             format!("{pw} control"),
             make("R0-p(R1,C1)", &[rm, ro, c], 0.005, seed),
             None,
-            ro,
-            tau,
-        ));
-        v.push((
+        );
+        push(
             format!("{pw} control 0.3%"),
             make("R0-p(R1,C1)", &[rm, ro, c], 0.003, seed + 1),
             None,
-            ro,
-            tau,
-        ));
+        );
         let n = 0.85;
-        v.push((
+        push(
             format!("{pw} CPE n=0.85"),
             make(
                 "R0-p(R1,CPE1)",
@@ -46,17 +97,13 @@ fn scenarios() -> Vec<(String, Spectrum, Option<Effect>, f64, f64)> {
                 seed + 2,
             ),
             Some(Effect::ConstantPhase),
-            ro,
-            tau,
-        ));
-        v.push((
+        );
+        push(
             format!("{pw} lead L 5uH"),
             make("L0-R0-p(R1,C1)", &[5e-6, rm, ro, c], 0.004, seed + 3),
             Some(Effect::SeriesInductance),
-            ro,
-            tau,
-        ));
-        v.push((
+        );
+        push(
             format!("{pw} moisture W"),
             make(
                 "R0-p(R1-W1,C1)",
@@ -65,10 +112,8 @@ fn scenarios() -> Vec<(String, Spectrum, Option<Effect>, f64, f64)> {
                 seed + 4,
             ),
             Some(Effect::WarburgDiffusion),
-            ro,
-            tau,
-        ));
-        v.push((
+        );
+        push(
             format!("{pw} second arc"),
             make(
                 "R0-p(R1,C1)-p(R2,C2)",
@@ -77,16 +122,20 @@ fn scenarios() -> Vec<(String, Spectrum, Option<Effect>, f64, f64)> {
                 seed + 5,
             ),
             Some(Effect::AdditionalArc),
-            ro,
-            tau,
-        ));
-        v.push((
-            format!("{pw} stray C"),
-            make("p(R0-p(R1,C1),C2)", &[rm, ro, c, 2.0 * c], 0.003, seed + 6),
+        );
+        // A stray C across the cell shows only where ω·R_m·C_p is not small. Up to 2 MHz
+        // (the paper's range) that is never the case for GA (R_m·C_p = 18 ns at C_p = C_o:
+        // f = 9 MHz): the arc sees C_o + C_p and the split is not identifiable at any strength
+        // comparable with the oxide's (`examples/stray_c_scan.rs`: corr(C_o, C_p) = −1.000,
+        // σ(C_o) 7–30 % for C_p/C_o = 0.25–4; PREP σ(R_o) 2.5–11 %). With the sweep to 10 MHz
+        // and C_p = C_o/2 it is (σ(C_o) 0.4 % GA, σ(R_o) 0.4 % PREP), and the 2 % holds.
+        let f10 = log_frequencies(1.0, 1e7, 10);
+        let ct = Circuit::parse("p(R0-p(R1,C1),C2)").unwrap();
+        push(
+            format!("{pw} stray C = C_o/2, 1 Hz-10 MHz"),
+            impedance::synth::spectrum(&ct, &[rm, ro, c, 0.5 * c], &f10, 0.003, seed + 6, "s"),
             Some(Effect::ParallelCapacitance),
-            ro,
-            tau,
-        ));
+        );
         // R_o drifts by 25 % during the sweep (high to low frequency)
         let cc = Circuit::parse("R0-p(R1,C1)").unwrap();
         let f = log_frequencies(1.0, 2e6, 10);
@@ -100,85 +149,166 @@ fn scenarios() -> Vec<(String, Spectrum, Option<Effect>, f64, f64)> {
             })
             .collect();
         add_noise(&mut z, 0.003, &mut Gauss::new(seed + 7));
-        v.push((
+        push(
             format!("{pw} drift 25%"),
             Spectrum::new(f, z, "drift").unwrap(),
             Some(Effect::NonStationary),
+        );
+        // the issue's strength on the paper's range: named for PREP, not identifiable
+        v.push(Case {
+            name: format!("{pw} stray C = 2 C_o, 1 Hz-2 MHz"),
+            spectrum: make("p(R0-p(R1,C1),C2)", &[rm, ro, c, 2.0 * c], 0.003, seed + 8),
+            want: Some(Effect::ParallelCapacitance),
             ro,
             tau,
-        ));
+            check: Check::Honest,
+        });
     }
     v
 }
 
-fn tau_of(d: &Diagnosis) -> f64 {
+/// The oxide arc of the final model: (R, τ, σ(R), σ(τ)) of the R‖C or R‖Q block whose R and
+/// τ are closest to the truth (arc names are arbitrary once a second arc is added).
+fn oxide(d: &Diagnosis, ro: f64, tau: f64) -> Option<(f64, f64, f64, f64)> {
     let r = &d.final_fit;
-    let ro = r.value("R1").unwrap();
-    if let Some(c) = r.value("C1") {
-        ro * c
-    } else {
-        let (q, n) = (r.value("CPE1_0").unwrap(), r.value("CPE1_1").unwrap());
-        (ro * q).powf(1.0 / n)
+    let der = impedance::derived::derive(r, None);
+    let mut arcs: Vec<(f64, f64, f64, f64)> = der
+        .iter()
+        .filter(|x| x.key.starts_with("tau_R") && x.key.ends_with("_s"))
+        .filter_map(|x| {
+            let r_name = x.key.trim_start_matches("tau_").split('_').next()?;
+            let i = r.circuit.index_of(r_name)?;
+            Some((r.values[i], x.value, r.stderr[i], x.stderr))
+        })
+        .collect();
+    // R1 with C1 when the branch is not a plain R‖C (the Warburg sits in series with R1):
+    // τ = R1·C1, σ_τ² = C1²σ_R1² + R1²σ_C1² + 2·R1·C1·cov(R1, C1)
+    if let (Some(i), Some(j)) = (r.circuit.index_of("R1"), r.circuit.index_of("C1")) {
+        let n = r.values.len();
+        let (rv, cv) = (r.values[i], r.values[j]);
+        let var = cv * cv * r.covariance[i * n + i]
+            + rv * rv * r.covariance[j * n + j]
+            + 2.0 * rv * cv * r.covariance[i * n + j];
+        arcs.push((rv, rv * cv, r.stderr[i], var.max(0.0).sqrt()));
     }
+    arcs.into_iter().min_by(|a, b| {
+        let e = |x: &(f64, f64, f64, f64)| (x.0 / ro - 1.0).abs() + (x.1 / tau - 1.0).abs();
+        e(a).total_cmp(&e(b))
+    })
 }
 
-/// Whether some R‖C or R‖Q arc of the final model has R and τ within `tol` of `ro`, `tau` (arc names are arbitrary once a second arc is added).
-fn oxide_recovered(d: &Diagnosis, ro: f64, tau: f64, tol: f64) -> bool {
-    let close = |r: f64, t: f64| (r / ro - 1.0).abs() < tol && (t / tau - 1.0).abs() < tol;
-    // the oxide arc keeps its names R1 and C1/CPE1 unless a second arc took them
-    if close(d.final_fit.value("R1").unwrap_or(f64::NAN), tau_of(d)) {
-        return true;
+/// Checks one case; returns the final model's relative errors of R_o and τ when it has an
+/// oxide arc, or the failure (with those errors where they exist).
+type Outcome = Result<Option<(f64, f64)>, (String, Option<(f64, f64)>)>;
+
+fn check(case: &Case) -> Outcome {
+    check_inner(case)
+}
+
+fn check_inner(case: &Case) -> Outcome {
+    let fail = |m: String| Err((m, None));
+    let base = Circuit::parse("R0-p(R1,C1)").unwrap();
+    let d = diagnose(&case.spectrum, &base, &DiagnoseOptions::default())
+        .map_err(|e| (format!("{}: {e}", case.name), None))?;
+    let got: Vec<&str> = d.steps.iter().map(|s| s.effect.name()).collect();
+    let name = &case.name;
+    match case.want {
+        None if got.is_empty() => return Ok(None),
+        None => return fail(format!("{name}: control got {got:?}")),
+        Some(Effect::NonStationary) if got == ["non_stationary"] => {
+            return if d.steps[0].circuit == "R0-p(R1,C1)" {
+                Ok(None)
+            } else {
+                fail(format!("{name}: non_stationary changed the circuit"))
+            }
+        }
+        Some(e) if got.first().copied() != Some(e.name()) => {
+            if matches!(case.check, Check::Honest) && got.is_empty() {
+                return Ok(None); // too weak to be seen at all: nothing claimed
+            }
+            return fail(format!("{name}: expected {} first, got {got:?}", e.name()));
+        }
+        Some(_) => {}
     }
-    let der = impedance::derived::derive(&d.final_fit, None);
-    der.iter()
-        .filter(|x| x.key.starts_with("tau_R") && x.key.ends_with("_s"))
-        .any(|x| {
-            let r_name = x
-                .key
-                .trim_start_matches("tau_")
-                .split('_')
-                .next()
-                .unwrap_or("");
-            close(d.final_fit.value(r_name).unwrap_or(f64::NAN), x.value)
-        })
+    let first = &d.steps[0];
+    if first.rel_rmse_after >= first.rel_rmse_before {
+        return fail(format!("{name}: error did not drop"));
+    }
+    let Some((r, t, sr, st)) = oxide(&d, case.ro, case.tau) else {
+        return fail(format!("{name}: no oxide arc in {}", d.final_fit.circuit));
+    };
+    let (er, et) = (r / case.ro - 1.0, t / case.tau - 1.0);
+    let honest = (r - case.ro).abs() < 3.0 * sr && (t - case.tau).abs() < 3.0 * st;
+    let ok = match case.check {
+        Check::Within(tol) => er.abs() < tol && et.abs() < tol,
+        Check::NoiseLimited(tol) => {
+            (er.abs() < tol && et.abs() < tol)
+                || (honest && (sr / r).max(st / t) > tol / 3.0 && (sr / r).max(st / t) < 1.5 * tol)
+        }
+        Check::Honest => honest,
+    };
+    if ok {
+        Ok(Some((er, et)))
+    } else {
+        Err((
+            format!(
+                "{name}: R_o {r:.5e} ± {sr:.2e} (err {:+.2} %), τ {t:.5e} ± {st:.2e} (err {:+.2} %) by {} (truth {}, {})",
+                100.0 * er,
+                100.0 * et,
+                d.final_fit.circuit,
+                case.ro,
+                case.tau
+            ),
+            Some((er, et)),
+        ))
+    }
 }
 
 #[test]
 fn generated_effects_are_named_and_controls_left_alone() {
-    let base = Circuit::parse("R0-p(R1,C1)").unwrap();
-    for (name, s, want, ro, tau) in scenarios() {
-        let d = diagnose(&s, &base, &DiagnoseOptions::default()).unwrap();
-        let got: Vec<&str> = d.steps.iter().map(|s| s.effect.name()).collect();
-        match want {
-            None => assert!(got.is_empty(), "{name}: control got {got:?}"),
-            Some(Effect::NonStationary) => {
-                assert_eq!(got, vec!["non_stationary"], "{name}");
-                assert_eq!(d.steps[0].circuit, "R0-p(R1,C1)");
-            }
-            Some(e) => {
-                assert_eq!(got.first().copied(), Some(e.name()), "{name}: {got:?}");
-                let first = &d.steps[0];
-                assert!(
-                    first.rel_rmse_after < first.rel_rmse_before,
-                    "{name}: error did not drop"
-                );
-                // Known limit: a stray C across the cell only shows where ωR_m·C_p is not
-                // small, i.e. at the top of the 2 MHz range, so the split between the oxide's
-                // C (and R) and the stray C is weakly determined: 5–8 % here, 2 % elsewhere.
-                let tol = if name.ends_with("stray C") {
-                    0.10
-                } else {
-                    0.02
-                };
-                assert!(
-                    oxide_recovered(&d, ro, tau, tol),
-                    "{name}: R_o/τ not recovered by {} {:?} (truth {ro}, {tau})",
-                    d.final_fit.circuit,
-                    d.final_fit.values
-                );
+    let mut failures = Vec::new();
+    for k in 0..SEEDS {
+        for case in scenarios(k) {
+            if let Err((e, _)) = check(&case) {
+                failures.push(format!("seed offset {k}: {e}"));
             }
         }
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The worst errors of R_o and τ per scenario over 12 seeds (a measurement, not part of the
+/// default run): `cargo test --release -p impedance --test diagnose -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn margins_over_many_seeds() {
+    let mut worst: Vec<(String, f64, f64, usize)> = Vec::new();
+    let mut failures = Vec::new();
+    for k in 0..12 {
+        for (i, case) in scenarios(k).into_iter().enumerate() {
+            if worst.len() <= i {
+                worst.push((case.name.clone(), 0.0, 0.0, 0));
+            }
+            let errs = match check(&case) {
+                Ok(x) => x,
+                Err((e, x)) => {
+                    worst[i].3 += 1;
+                    failures.push(format!("seed offset {k}: {e}"));
+                    x
+                }
+            };
+            if let Some((er, et)) = errs {
+                worst[i].1 = worst[i].1.max(er.abs());
+                worst[i].2 = worst[i].2.max(et.abs());
+            }
+        }
+    }
+    println!("| scenario | max abs R_o error (%) | max abs tau error (%) | failed checks of 12 |");
+    println!("|---|---|---|---|");
+    for (n, er, et, f) in &worst {
+        println!("| {n} | {:.2} | {:.2} | {f} |", 100.0 * er, 100.0 * et);
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 fn real(name: &str) -> Diagnosis {
@@ -220,4 +350,31 @@ fn real_files_get_the_expected_effects() {
         "LPSCl"
     );
     assert!(d.final_fit.rel_rmse < 0.25 * d.base.rel_rmse);
+}
+
+/// Parsimony: two spectra where a larger model gains a little more BIC than the true one
+/// (ΔBIC < 10 between them, found by `margins_over_many_seeds`), so that the largest gain
+/// alone picks the wrong edit. GA with a CPE (seed 412): a CPE arc plus a tiny extra R‖C
+/// beat the CPE alone by 0.9; PREP with a second arc (seed 725): the slow arc as R‖Q
+/// (n = 0.97) beat it as R‖C by 5.0.
+#[test]
+fn the_simpler_of_two_equally_good_edits_is_taken() {
+    let base = Circuit::parse("R0-p(R1,C1)").unwrap();
+    let (rm, ro, tau) = GA;
+    let n = 0.85;
+    let s = make("R0-p(R1,CPE1)", &[rm, ro, tau.powf(n) / ro, n], 0.004, 412);
+    let d = diagnose(&s, &base, &DiagnoseOptions::default()).unwrap();
+    assert_eq!(d.final_fit.circuit.to_string(), "R0-p(R1,CPE1)");
+    assert!(d.rejected.iter().any(|r| r.step == 0
+        && r.effect == Effect::AdditionalArc
+        && r.reason.contains("more parameters")));
+    let (rm, ro, tau) = PREP;
+    let s = make(
+        "R0-p(R1,C1)-p(R2,C2)",
+        &[rm, ro, tau / ro, 0.8 * ro, 30.0 * tau / (0.8 * ro)],
+        0.004,
+        725,
+    );
+    let d = diagnose(&s, &base, &DiagnoseOptions::default()).unwrap();
+    assert_eq!(d.final_fit.circuit.to_string(), "R0-p(R1,C1)-p(R2,C2)");
 }

@@ -12,9 +12,13 @@
 //!    [`DiagnoseOptions::threshold`] (10: "very strong" evidence, Kass & Raftery,
 //!    J. Am. Stat. Assoc. 90, 773 (1995)), the fit converged, every parameter is identifiable
 //!    (finite standard error, below 100 % of its value) and the new element's strength is
-//!    physically admissible (CPE 0.5 ≤ n < 0.99, a new L ≤ 100 µH). Repeat from the accepted model, at most 4 steps, and stop once the relative RMS
-//!    error is below the accuracy floor (0.2 % of |Z|, what a good potentiostat guarantees).
-//!    Deterministic.
+//!    physically admissible (CPE 0.5 ≤ n < 0.99, a new L ≤ 100 µH). Parsimony: of the
+//!    candidates that pass, those whose gain is within the threshold of the largest gain are
+//!    not told apart by the data (ΔBIC < 10 between them), and the one with the fewest free
+//!    parameters is taken (a depressed arc is a CPE, not a CPE plus a tiny extra arc; a
+//!    second arc is an R‖C unless its R‖Q is strongly better). Repeat from the accepted
+//!    model, at most 4 steps, and stop once the relative RMS error is below the accuracy
+//!    floor (0.2 % of |Z|, what a good potentiostat guarantees). Deterministic.
 
 pub mod residual;
 
@@ -360,6 +364,64 @@ fn inadmissible(child: &FitResult, parent: &FitResult) -> Option<String> {
     None
 }
 
+/// Of the candidates that passed, the one to accept: among those whose gain is within
+/// `threshold` of the largest gain (no strong evidence that the larger model is better),
+/// the one with the fewest free parameters; ties go to the larger gain, then to the earlier
+/// candidate. The others are recorded as rejected with the reason.
+fn most_parsimonious(
+    passing: Vec<(Effect, FitResult, f64)>,
+    threshold: f64,
+    rejected: &mut Vec<Rejected>,
+    step: usize,
+) -> Option<(Effect, FitResult, f64)> {
+    let top = passing
+        .iter()
+        .map(|p| p.2)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut pick: Option<usize> = None;
+    for (i, (_, r, gain)) in passing.iter().enumerate() {
+        if *gain < top - threshold {
+            continue;
+        }
+        let better = pick.is_none_or(|j| {
+            let (_, rj, gj) = &passing[j];
+            r.n_free() < rj.n_free() || (r.n_free() == rj.n_free() && *gain > *gj)
+        });
+        if better {
+            pick = Some(i);
+        }
+    }
+    let pick = pick?;
+    let (pe, pr, pg) = &passing[pick];
+    let (pe, pk, pg) = (*pe, pr.n_free(), *pg);
+    let mut chosen = None;
+    for (i, (effect, r, gain)) in passing.into_iter().enumerate() {
+        if i == pick {
+            chosen = Some((effect, r, gain));
+            continue;
+        }
+        let reason = if gain < top - threshold || r.n_free() <= pk {
+            format!(
+                "gain in criterion {gain:.1} smaller than that of {} ({pg:.1})",
+                pe.name()
+            )
+        } else {
+            format!(
+                "gain in criterion {gain:.1} exceeds that of {} ({pg:.1}) by less than the threshold {threshold} with more parameters ({} > {pk})",
+                pe.name(),
+                r.n_free()
+            )
+        };
+        rejected.push(Rejected {
+            step,
+            effect,
+            circuit: r.circuit.to_string(),
+            reason,
+        });
+    }
+    chosen
+}
+
 /// Runs the diagnosis of `spectrum` starting from `base`.
 pub fn diagnose(
     spectrum: &Spectrum,
@@ -399,7 +461,7 @@ pub fn diagnose(
         if current.rel_rmse <= opts.accuracy_floor {
             break;
         }
-        let mut best: Option<(Effect, FitResult, f64)> = None;
+        let mut passing: Vec<(Effect, FitResult, f64)> = Vec::new();
         for effect in Effect::CANDIDATES {
             for node in candidates(effect, current.circuit.root()) {
                 let Ok(c) = Circuit::from_node(node) else {
@@ -438,12 +500,14 @@ pub fn diagnose(
                     });
                     continue;
                 }
-                if best.as_ref().is_none_or(|b| gain > b.2) {
-                    best = Some((effect, r, gain));
-                }
+                passing.push((effect, r, gain));
             }
         }
-        let Some((effect, r, gain)) = best else { break };
+        let Some((effect, r, gain)) =
+            most_parsimonious(passing, opts.threshold, &mut rejected, step)
+        else {
+            break;
+        };
         steps.push(Step {
             effect,
             circuit: r.circuit.to_string(),

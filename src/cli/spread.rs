@@ -48,6 +48,10 @@ pub struct Args {
     /// Number of consecutive frames rendered around the middle of the travel.
     #[arg(long, default_value_t = 10)]
     pub render_count: usize,
+    /// With electrostatics on: run the same scenario with electrostatics off first and add
+    /// the change of every measurement ("effect_vs_off") to the summary.
+    #[arg(long)]
+    pub compare_off: bool,
 }
 
 /// Resolves the scenario from the flags.
@@ -110,6 +114,21 @@ pub fn run(a: Args) -> CliResult {
             ));
         }
     };
+    let off_summary = if a.compare_off {
+        if spec.electrostatics != Electrostatics::On {
+            return Err(CliError::input(
+                "--compare-off: needs electrostatics on (--electrostatics on or the scenario's [electrostatics] mode)",
+            ));
+        }
+        let mut off = spec.clone();
+        off.electrostatics = Electrostatics::Off;
+        let (r, _) = spread::run(&off, None, &mut on_progress).map_err(|e| {
+            CliError::input(format!("spread {} (electrostatics off): {e}", off.name))
+        })?;
+        Some(spread::report::summary(&r))
+    } else {
+        None
+    };
     let opts = spread::RunOptions {
         vtk_dir: a.out.clone(),
         render_dir: a.render_frames.clone(),
@@ -125,7 +144,16 @@ pub fn run(a: Args) -> CliResult {
     if let Some(dir) = &a.out {
         written = spread::report::write_all(dir, &result, &frames).map_err(CliError::input)?;
     }
-    let summary = spread::report::summary(&result);
+    let mut summary = spread::report::summary(&result);
+    if let Some(off) = &off_summary {
+        summary["effect_vs_off"] = spread::report::effect_vs_off(&summary, off);
+        if let Some(dir) = &a.out {
+            let p = dir.join("summary.json");
+            let text = serde_json::to_string_pretty(&summary)
+                .map_err(|e| CliError::input(e.to_string()))?;
+            std::fs::write(&p, text + "\n").map_err(|e| CliError::io(p.display(), e))?;
+        }
+    }
     if a.json {
         let text =
             serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))?;
@@ -182,6 +210,33 @@ fn print_table(r: &spread::SpreadResult, s: &serde_json::Value) {
             rf.alignment, rf.rotation, rf.deposition
         )
     );
+    if let Some(e) = &r.electrostatics {
+        println!(
+            "{:<40} {:>10.3e} (sd {:.3e}, p10 {:.3e}, p90 {:.3e})",
+            "q/m at the end [C/kg] mean",
+            e.q_per_m.mean,
+            e.q_per_m.sd,
+            e.q_per_m.p10,
+            e.q_per_m.p90
+        );
+        println!(
+            "{:<40} {:>10.3}",
+            "charge lost to ground [pC]",
+            e.to_ground_c * 1e12
+        );
+        println!(
+            "{:<40} {:>10.3e} (p90 {:.3e})",
+            "pile F_es/F_DMT median", e.pile_force_ratio.ratio.p50, e.pile_force_ratio.ratio.p90
+        );
+    }
+    if let Some(eff) = s.get("effect_vs_off").and_then(|v| v.as_object()) {
+        println!("effect of electrostatics (off -> on):");
+        for (k, v) in eff {
+            if let (Some(a), Some(b)) = (v["off"].as_f64(), v["on"].as_f64()) {
+                println!("  {k:<38} {a:>10.3} -> {b:>10.3}");
+            }
+        }
+    }
     let mb = &r.mass_balance;
     println!(
         "mass balance: inserted {} = bed {} + pile {} + lost {}",

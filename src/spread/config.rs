@@ -125,6 +125,169 @@ impl Electrostatics {
     }
 }
 
+/// `[electrostatics]`: the strength knobs of the charge and field stages (used when the mode is
+/// `on`). Unset values come from the powder's oxide data (`data/oxide.toml`, `powder.oxide`).
+///
+/// In a scenario file `electrostatics` is either the mode (`electrostatics = "on"`) or a table:
+///
+/// ```toml
+/// [electrostatics]
+/// mode = "on"
+/// charging_efficiency = 0.3      # condenser efficiency k, [0, 1]
+/// initial_q_per_m_c_kg = -1e-4   # charge given to every particle before settling, C/kg
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ChargeSpec {
+    /// Condenser charging efficiency k (Matsusaka–Masuda), admissible [0, 1]; 0 = no contact
+    /// charging (relaxation, breakdown and forces of the initial charge only). Default: the oxide
+    /// data's value (1, an upper bound, assumed there).
+    pub charging_efficiency: Option<f64>,
+    /// Contact potential difference V_c of particle–wall contacts, V, admissible [−5, 5]
+    /// (positive: charge flows onto the particle). Default: the oxide data's value (0.5 V,
+    /// assumed). The engine holds one particle–wall potential, so the glass walls charge with
+    /// the same V_c as the steel plate and blade (they do not conduct: only plate and blade are
+    /// grounded).
+    pub contact_potential_v: Option<f64>,
+    /// Condenser gap z0, m, admissible (1e-9, 1e-5]. Default: the oxide data's (300 nm, assumed).
+    pub condenser_gap_m: Option<f64>,
+    /// DC resistivity of the powder bed ρ_DC, Ω·m, admissible [1e-3, 1e14]: sets the contact
+    /// conductance G = 4R*/ρ_DC and the leak time π ε0 ρ_DC. Default: the oxide data's
+    /// (GA 5710.5, PREP 23.21 Ω·m, the paper's Fig. 18a). Raise it to let a charge be retained.
+    pub dc_resistivity_ohm_m: Option<f64>,
+    /// Charge-to-mass ratio given to every particle before settling (a retained charge from
+    /// handling), C/kg, admissible |q/m| ≤ 1e-2; each particle is then capped at air breakdown
+    /// (q ≤ 4π R² ε0 E_b) when `breakdown` is on. Default 0.
+    pub initial_q_per_m_c_kg: f64,
+    /// Random signs of the initial charge (seeded by the scenario seed), default false.
+    pub initial_bipolar: bool,
+    /// Clamp charges at air breakdown, default true.
+    pub breakdown: bool,
+    /// Field cutoff in largest particle diameters, admissible [1, 20], default the engine's (5).
+    pub field_cutoff_diameters: Option<f64>,
+    /// Recompute the field of the other charges every this many steps, [1, 1000], default the
+    /// engine's (50).
+    pub field_update_every: Option<u64>,
+}
+
+impl Default for ChargeSpec {
+    fn default() -> Self {
+        ChargeSpec {
+            charging_efficiency: None,
+            contact_potential_v: None,
+            condenser_gap_m: None,
+            dc_resistivity_ohm_m: None,
+            initial_q_per_m_c_kg: 0.0,
+            initial_bipolar: false,
+            breakdown: true,
+            field_cutoff_diameters: None,
+            field_update_every: None,
+        }
+    }
+}
+
+/// `[capillary]`: liquid bridges condensed from the air's humidity (the engine's Willett et al.
+/// 2000 term, doi:10.1021/la000657y; bridge volume from the Kelvin equation per contact).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CapillarySpec {
+    /// Relative humidity, fraction, admissible [0, 0.95]; 0 (default) = no bridges.
+    pub relative_humidity: f64,
+    /// Contact angle of water on the oxide, degrees, admissible [0, 85], default 0.
+    pub contact_angle_deg: f64,
+    /// Asperity gap added to the surface gap, m, admissible [0, 1e-6], default 0 (smooth).
+    pub asperity_m: f64,
+}
+
+impl Default for CapillarySpec {
+    fn default() -> Self {
+        CapillarySpec {
+            relative_humidity: 0.0,
+            contact_angle_deg: 0.0,
+            asperity_m: 0.0,
+        }
+    }
+}
+
+/// The `electrostatics` key as written: a mode or a table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+struct ElectrostaticsTable {
+    mode: Electrostatics,
+    #[serde(flatten)]
+    knobs: ChargeSpec,
+}
+
+impl<'de> Deserialize<'de> for ElectrostaticsTable {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct T {
+            #[serde(default = "off")]
+            mode: Electrostatics,
+            #[serde(default)]
+            charging_efficiency: Option<f64>,
+            #[serde(default)]
+            contact_potential_v: Option<f64>,
+            #[serde(default)]
+            condenser_gap_m: Option<f64>,
+            #[serde(default)]
+            dc_resistivity_ohm_m: Option<f64>,
+            #[serde(default)]
+            initial_q_per_m_c_kg: f64,
+            #[serde(default)]
+            initial_bipolar: bool,
+            #[serde(default = "yes")]
+            breakdown: bool,
+            #[serde(default)]
+            field_cutoff_diameters: Option<f64>,
+            #[serde(default)]
+            field_update_every: Option<u64>,
+        }
+        fn off() -> Electrostatics {
+            Electrostatics::Off
+        }
+        fn yes() -> bool {
+            true
+        }
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ElectrostaticsTable;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(
+                    "\"on\", \"off\" or a table [electrostatics] with mode and strength keys",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                Ok(ElectrostaticsTable {
+                    mode: Electrostatics::parse(v).map_err(E::custom)?,
+                    knobs: ChargeSpec::default(),
+                })
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                let t = T::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(ElectrostaticsTable {
+                    mode: t.mode,
+                    knobs: ChargeSpec {
+                        charging_efficiency: t.charging_efficiency,
+                        contact_potential_v: t.contact_potential_v,
+                        condenser_gap_m: t.condenser_gap_m,
+                        dc_resistivity_ohm_m: t.dc_resistivity_ohm_m,
+                        initial_q_per_m_c_kg: t.initial_q_per_m_c_kg,
+                        initial_bipolar: t.initial_bipolar,
+                        breakdown: t.breakdown,
+                        field_cutoff_diameters: t.field_cutoff_diameters,
+                        field_update_every: t.field_update_every,
+                    },
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// Side boundaries across the spreading direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -163,6 +326,10 @@ pub struct PowderSpec {
     pub friction_glass: f64,
     /// Particle–stainless steel friction.
     pub friction_steel: f64,
+    /// Fraction of elongated particles (ψ_S < 0.9), admissible [0, 1]: rescales the shape
+    /// distribution's elongated classes to this total (the others to the rest). Unset: the
+    /// distribution's own (GA 0.69, PREP 0.08). Acts only where clumps are built.
+    pub elongated_fraction: Option<f64>,
 }
 
 impl Default for PowderSpec {
@@ -181,6 +348,7 @@ impl Default for PowderSpec {
             surface_energy_j_m2: 0.0005,
             friction_glass: 0.28,
             friction_steel: 0.31,
+            elongated_fraction: None,
         }
     }
 }
@@ -325,8 +493,13 @@ impl Default for MeasureSpec {
 }
 
 /// A fully resolved spreading scenario.
+///
+/// The strength knobs of the closed loop, in code:
+/// `spec.electrostatics = Electrostatics::On; spec.charge.charging_efficiency = Some(k);`
+/// (or `spec.charge.initial_q_per_m_c_kg = q_m`), `spec.capillary.relative_humidity = rh;`,
+/// `spec.powder.elongated_fraction = Some(f);` then `spec.validate()`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(try_from = "RawSpec", into = "RawSpec")]
 pub struct SpreadSpec {
     /// Preset this scenario starts from (`ga`, `prep`, `p-size`, ...).
     pub preset: Option<String>,
@@ -342,8 +515,12 @@ pub struct SpreadSpec {
     pub scale: Scale,
     /// Random seed (insertion).
     pub seed: u64,
-    /// Electrostatics.
+    /// Electrostatics on or off (TOML: `electrostatics = "on"` or `[electrostatics] mode`).
     pub electrostatics: Electrostatics,
+    /// Strength knobs of the charge and field stages (TOML: the other `[electrostatics]` keys).
+    pub charge: ChargeSpec,
+    /// Liquid bridges from the humidity (`[capillary]`).
+    pub capillary: CapillarySpec,
     /// The powder.
     pub powder: PowderSpec,
     /// The process.
@@ -352,6 +529,76 @@ pub struct SpreadSpec {
     pub domain: DomainSpec,
     /// Measurement settings.
     pub measure: MeasureSpec,
+}
+
+/// [`SpreadSpec`] as written in a file (`electrostatics` a mode or a table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct RawSpec {
+    preset: Option<String>,
+    base: Option<String>,
+    name: String,
+    description: String,
+    swapped: Option<String>,
+    scale: Scale,
+    seed: u64,
+    electrostatics: ElectrostaticsTable,
+    capillary: CapillarySpec,
+    powder: PowderSpec,
+    process: ProcessSpec,
+    domain: DomainSpec,
+    measure: MeasureSpec,
+}
+
+impl Default for RawSpec {
+    fn default() -> Self {
+        SpreadSpec::default().into()
+    }
+}
+
+impl From<SpreadSpec> for RawSpec {
+    fn from(s: SpreadSpec) -> Self {
+        RawSpec {
+            preset: s.preset,
+            base: s.base,
+            name: s.name,
+            description: s.description,
+            swapped: s.swapped,
+            scale: s.scale,
+            seed: s.seed,
+            electrostatics: ElectrostaticsTable {
+                mode: s.electrostatics,
+                knobs: s.charge,
+            },
+            capillary: s.capillary,
+            powder: s.powder,
+            process: s.process,
+            domain: s.domain,
+            measure: s.measure,
+        }
+    }
+}
+
+impl TryFrom<RawSpec> for SpreadSpec {
+    type Error = String;
+    fn try_from(r: RawSpec) -> Result<Self, String> {
+        Ok(SpreadSpec {
+            preset: r.preset,
+            base: r.base,
+            name: r.name,
+            description: r.description,
+            swapped: r.swapped,
+            scale: r.scale,
+            seed: r.seed,
+            electrostatics: r.electrostatics.mode,
+            charge: r.electrostatics.knobs,
+            capillary: r.capillary,
+            powder: r.powder,
+            process: r.process,
+            domain: r.domain,
+            measure: r.measure,
+        })
+    }
 }
 
 impl Default for SpreadSpec {
@@ -365,6 +612,8 @@ impl Default for SpreadSpec {
             scale: Scale::Quick,
             seed: 1,
             electrostatics: Electrostatics::Off,
+            charge: ChargeSpec::default(),
+            capillary: CapillarySpec::default(),
             powder: PowderSpec::default(),
             process: ProcessSpec::default(),
             domain: DomainSpec::default(),
@@ -561,6 +810,80 @@ impl SpreadSpec {
                 p.shape
             ));
         }
+        if let Some(f) = p.elongated_fraction {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(format!(
+                    "key 'powder.elongated_fraction' must be in [0, 1], got {f}"
+                ));
+            }
+        }
+        let c = &self.charge;
+        let range = |key: &str, v: Option<f64>, lo: f64, hi: f64| -> Result<(), String> {
+            match v {
+                Some(v) if !(v >= lo && v <= hi) => {
+                    Err(format!("key '{key}' must be in [{lo}, {hi}], got {v}"))
+                }
+                _ => Ok(()),
+            }
+        };
+        range(
+            "electrostatics.charging_efficiency",
+            c.charging_efficiency,
+            0.0,
+            1.0,
+        )?;
+        range(
+            "electrostatics.contact_potential_v",
+            c.contact_potential_v,
+            -5.0,
+            5.0,
+        )?;
+        if let Some(z) = c.condenser_gap_m {
+            if !(z > 1e-9 && z <= 1e-5) {
+                return Err(format!(
+                    "key 'electrostatics.condenser_gap_m' must be in (1e-9, 1e-5] m, got {z}"
+                ));
+            }
+        }
+        range(
+            "electrostatics.dc_resistivity_ohm_m",
+            c.dc_resistivity_ohm_m,
+            1e-3,
+            1e14,
+        )?;
+        range(
+            "electrostatics.initial_q_per_m_c_kg",
+            Some(c.initial_q_per_m_c_kg),
+            -1e-2,
+            1e-2,
+        )?;
+        range(
+            "electrostatics.field_cutoff_diameters",
+            c.field_cutoff_diameters,
+            1.0,
+            20.0,
+        )?;
+        if let Some(k) = c.field_update_every {
+            if !(1..=1000).contains(&k) {
+                return Err(format!(
+                    "key 'electrostatics.field_update_every' must be in [1, 1000], got {k}"
+                ));
+            }
+        }
+        let cap = &self.capillary;
+        range(
+            "capillary.relative_humidity",
+            Some(cap.relative_humidity),
+            0.0,
+            0.95,
+        )?;
+        range(
+            "capillary.contact_angle_deg",
+            Some(cap.contact_angle_deg),
+            0.0,
+            85.0,
+        )?;
+        range("capillary.asperity_m", Some(cap.asperity_m), 0.0, 1e-6)?;
         let q = &self.process;
         pos("process.blade_speed_m_s", q.blade_speed_m_s)?;
         pos("process.gap_m", q.gap_m)?;
@@ -818,6 +1141,74 @@ mod tests {
         assert_eq!(s.process.gap_m, 200e-6);
         assert_eq!(s.powder.surface_energy_j_m2, 0.013);
         assert_eq!(s.process.blade_speed_m_s, 0.05);
+    }
+
+    #[test]
+    fn strength_knobs_are_scenario_keys() {
+        let s = SpreadSpec::from_toml(
+            "preset = \"prep\"\n[electrostatics]\nmode = \"on\"\ncharging_efficiency = 0.25\n\
+             initial_q_per_m_c_kg = -1e-4\n[capillary]\nrelative_humidity = 0.4\n[powder]\nelongated_fraction = 0.5\n",
+            "s.toml",
+        )
+        .unwrap();
+        assert_eq!(s.electrostatics, Electrostatics::On);
+        assert_eq!(s.charge.charging_efficiency, Some(0.25));
+        assert_eq!(s.charge.initial_q_per_m_c_kg, -1e-4);
+        assert!(s.charge.breakdown);
+        assert_eq!(s.capillary.relative_humidity, 0.4);
+        assert_eq!(s.powder.elongated_fraction, Some(0.5));
+        // the short form
+        let s = SpreadSpec::from_toml("electrostatics = \"on\"\n", "s.toml").unwrap();
+        assert_eq!(s.electrostatics, Electrostatics::On);
+        assert_eq!(s.charge, ChargeSpec::default());
+        // a table without mode keeps electrostatics off
+        let s = SpreadSpec::from_toml("[electrostatics]\ncharging_efficiency = 0.5\n", "s.toml")
+            .unwrap();
+        assert_eq!(s.electrostatics, Electrostatics::Off);
+        // ranges and unknown keys
+        for (text, key) in [
+            (
+                "[electrostatics]\ncharging_efficiency = 1.5\n",
+                "electrostatics.charging_efficiency",
+            ),
+            (
+                "[capillary]\nrelative_humidity = 0.99\n",
+                "capillary.relative_humidity",
+            ),
+            (
+                "[powder]\nelongated_fraction = -0.1\n",
+                "powder.elongated_fraction",
+            ),
+            (
+                "[electrostatics]\ninitial_q_per_m_c_kg = 1.0\n",
+                "electrostatics.initial_q_per_m_c_kg",
+            ),
+        ] {
+            let e = SpreadSpec::from_toml(text, "s.toml").unwrap_err().0;
+            assert!(e.contains(key), "{e}");
+        }
+        let e = SpreadSpec::from_toml("[electrostatics]\nefficiency = 0.5\n", "s.toml")
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("efficiency") && e.starts_with("s.toml: line"),
+            "{e}"
+        );
+        let e = SpreadSpec::from_toml("electrostatics = \"maybe\"\n", "s.toml")
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("maybe") && e.starts_with("s.toml: line 1"),
+            "{e}"
+        );
+        // the code path the closed loop uses round-trips through the file form
+        let mut spec = SpreadSpec::preset("ga").unwrap();
+        spec.electrostatics = Electrostatics::On;
+        spec.charge.charging_efficiency = Some(0.1);
+        spec.capillary.relative_humidity = 0.3;
+        let text = toml::to_string(&spec).unwrap();
+        let back = SpreadSpec::from_toml(&text, "round trip").unwrap();
+        assert_eq!(back, spec);
     }
 
     #[test]

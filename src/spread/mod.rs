@@ -29,6 +29,7 @@
 //! What the engine does not have yet is listed in [`SpreadResult::missing`] and in the JSON.
 
 pub mod config;
+pub mod electrostatics;
 pub mod plot;
 pub mod powder;
 pub mod report;
@@ -40,7 +41,7 @@ use dem::measure::{self, Aabb, Contact, Snapshot};
 use dem::prelude::*;
 use serde::Serialize;
 
-pub use config::{Electrostatics, Scale, Sides, SpreadSpec};
+pub use config::{CapillarySpec, ChargeSpec, Electrostatics, Scale, Sides, SpreadSpec};
 
 /// Where a run is, for a progress display.
 #[derive(Debug, Clone, Copy)]
@@ -129,8 +130,10 @@ pub struct SpreadResult {
     pub regimes: piv::regime::RegimeMap,
     /// Agglomerates at the end of the travel.
     pub agglomerates: measure::agglomerate::Agglomerates,
-    /// Charge distribution, when charge is simulated.
+    /// Charge distribution at the end (q/m per body), when charge is simulated.
     pub charge: Option<measure::agglomerate::ChargeDistribution>,
+    /// Charge and field stages: settings, charge budget, q/m percentiles, force ratio.
+    pub electrostatics: Option<electrostatics::ElectrostaticsReport>,
     /// Mass balance at the end.
     pub mass_balance: MassBalance,
     /// What the engine lacks for this scenario.
@@ -312,13 +315,13 @@ pub fn run_with(
             if spec.preset.as_deref() == Some("p-shape") { " (P-shape runs as PREP until clumps exist)" } else { "" }
         ));
     }
-    if spec.electrostatics == Electrostatics::On {
+    if p.elongated_fraction.is_some() {
         missing.push(
-            "electrostatics: the engine has no charge-transfer or electrostatic force term in its contact loop yet; \
-             the run is the electrostatics-off run and charge stays zero"
+            "powder.elongated_fraction: no effect while every body is a sphere (the shape distribution is not built)"
                 .into(),
         );
     }
+    let es_on = spec.electrostatics == Electrostatics::On;
 
     // Sizes and insertion.
     let (diam, size_source) =
@@ -415,8 +418,24 @@ pub fn run_with(
             glass,
         ));
     }
+    let cap = &spec.capillary;
+    if cap.relative_humidity > 0.0 {
+        let mut model = dem::contact::ContactModel::default();
+        model.extra.capillary = Some(dem::contact::capillary::Capillary {
+            relative_humidity: cap.relative_humidity,
+            contact_angle_rad: cap.contact_angle_deg.to_radians(),
+            asperity_m: cap.asperity_m,
+            ..dem::contact::capillary::Capillary::default()
+        });
+        b.model(model);
+    }
     let mut world = b.build()?;
     let blade_index = 1;
+    let electro = if es_on {
+        Some(electrostatics::enable(&mut world, spec)?)
+    } else {
+        None
+    };
     let n = world.spheres.len();
     let inserted_kg: f64 = world.spheres.mass.iter().sum();
     let dt = world.dt;
@@ -532,13 +551,14 @@ pub fn run_with(
     let mut series = Vec::new();
     let mut vtk = out.map(|d| dem::output::VtkSeries::new(d, "spread"));
     let mut last_frame: Option<Frame> = None;
+    let mut pile_force_ratio = None;
     for k in 1..=spread_steps {
         world.step().map_err(|e| unstable(&world, e, blade_index))?;
         report(&world, "spread", progress);
         let is_frame = k % frame_every == 0 || k == spread_steps;
         if k % sample_every == 0 || is_frame {
             let fr = Frame::of(&world, true);
-            let snap = fr.snapshot(periodic_y, false);
+            let snap = fr.snapshot(periodic_y, es_on);
             let xr = blade_rear(world.time);
             let xf = xr + blade.thickness;
             let roi_v = Aabb::new([xr, -1.0, 0.0], [xf, 1.0, q.gap_m]);
@@ -578,6 +598,13 @@ pub fn run_with(
                     v.write(&world)?;
                 }
                 if k == spread_steps {
+                    if es_on {
+                        pile_force_ratio = Some(electrostatics::force_ratio_in_pile(
+                            &world,
+                            xf,
+                            p.surface_energy_j_m2,
+                        ));
+                    }
                     last_frame = Some(fr);
                 }
             }
@@ -625,8 +652,13 @@ pub fn run_with(
     // Pile and cohesion at the end of the travel.
     let esnap = end_frame.snapshot(periodic_y, false);
     let agglomerates = measure::agglomerate::agglomerates(&esnap, m.bond_threshold_n, 10);
-    let charge = if spec.electrostatics == Electrostatics::On {
-        measure::agglomerate::charge_distribution(&fsnap, -2e-4, 2e-4, 40)
+    let charge = if es_on {
+        let qmax = (0..fin.x.len())
+            .map(|i| (fin.q[i] / fin.m[i]).abs())
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, f64::max);
+        let h = if qmax > 0.0 { qmax * 1.0001 } else { 1e-9 };
+        measure::agglomerate::charge_distribution(&fsnap, -h, h, 40)
     } else {
         None
     };
@@ -691,6 +723,18 @@ pub fn run_with(
     lost += missing_n;
     lost_kg += (inserted_kg - present_kg).max(0.0);
 
+    let electrostatics = electro.map(|setup| {
+        electrostatics::report(
+            setup,
+            &world,
+            &fin.q,
+            &fin.m,
+            &fin.x,
+            x_rear_end,
+            inserted_kg,
+            pile_force_ratio.unwrap_or_default(),
+        )
+    });
     let e_sim = g.sim_youngs_modulus_pa;
     let softening = vec![
         format!(
@@ -739,6 +783,7 @@ pub fn run_with(
         regimes,
         agglomerates,
         charge,
+        electrostatics,
         mass_balance: MassBalance {
             inserted: n,
             bed,

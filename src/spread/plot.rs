@@ -24,6 +24,8 @@ pub struct SideFrame {
     pub contacts: Vec<[f64; 5]>,
     /// Blade rectangle in x–z (x0, z0, x1, z1), m.
     pub blade: [f64; 4],
+    /// q/m per sphere (C/kg), when the snapshot carries charges.
+    pub q_per_m: Option<Vec<f64>>,
 }
 
 impl SideFrame {
@@ -61,11 +63,17 @@ impl SideFrame {
                 Some([a[0], a[2], b[0], b[2], f])
             })
             .collect();
+        let q_per_m = s.charges.map(|q| {
+            (0..s.len())
+                .map(|i| q[i] / s.masses[i])
+                .collect::<Vec<f64>>()
+        });
         SideFrame {
             t_s: s.time,
             spheres,
             contacts,
             blade: [x_rear, gap, x_rear + thickness, top],
+            q_per_m,
         }
     }
 }
@@ -199,6 +207,105 @@ fn draw_side<DB: DrawingBackend>(
             .map_err(err)?;
     }
     Ok(())
+}
+
+/// Diverging colour: blue (t = −1) through white (0) to red (+1).
+fn diverging(t: f64) -> RGBColor {
+    let t = t.clamp(-1.0, 1.0);
+    let (r, g, b) = if t < 0.0 {
+        let a = -t;
+        (1.0 - 0.8 * a, 1.0 - 0.6 * a, 1.0 - 0.1 * a)
+    } else {
+        (1.0 - 0.1 * t, 1.0 - 0.8 * t, 1.0 - 0.8 * t)
+    };
+    RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+}
+
+fn draw_charge<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fr: &SideFrame,
+    qm: &[f64],
+) -> Res {
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1, z1) = side_extent(fr);
+    let (w_px, _) = root.dim_in_pixel();
+    let mut abs: Vec<f64> = qm
+        .iter()
+        .map(|v| v.abs())
+        .filter(|v| v.is_finite())
+        .collect();
+    abs.sort_by(f64::total_cmp);
+    let scale = abs
+        .get(((abs.len() as f64) * 0.98) as usize)
+        .or(abs.last())
+        .copied()
+        .unwrap_or(0.0)
+        .max(1e-30);
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!(
+                "charge, t = {:.1} ms: q/m from -{:.2e} (blue) to +{:.2e} C/kg (red), 98th pct of |q/m|",
+                fr.t_s * 1e3,
+                scale,
+                scale
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(x0 * 1e3..x1 * 1e3, 0f64..z1 * 1e3)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x [mm]")
+        .y_desc("z [mm]")
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(err)?;
+    let px_per_m = (w_px as f64 - 70.0) / (x1 - x0);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [
+                (fr.blade[0] * 1e3, fr.blade[1] * 1e3),
+                (fr.blade[2] * 1e3, fr.blade[3].min(z1) * 1e3),
+            ],
+            RGBColor(150, 150, 160).filled(),
+        )))
+        .map_err(err)?;
+    let mut idx: Vec<usize> = (0..fr.spheres.len().min(qm.len()))
+        .filter(|&i| {
+            let s = &fr.spheres[i];
+            s[0] + s[3] >= x0 && s[0] - s[3] <= x1
+        })
+        .collect();
+    idx.sort_by(|&a, &b| fr.spheres[b][1].total_cmp(&fr.spheres[a][1]));
+    chart
+        .draw_series(idx.iter().flat_map(|&i| {
+            let s = &fr.spheres[i];
+            let r = (s[3] * px_per_m).max(1.0) as i32;
+            let c = (s[0] * 1e3, s[2] * 1e3);
+            [
+                Circle::new(c, r, diverging(qm[i] / scale).filled()),
+                Circle::new(c, r, RGBColor(120, 120, 120).stroke_width(1)),
+            ]
+        }))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Side view coloured by q/m (the frame must carry charges).
+pub fn charge_view(path: &Path, fr: &SideFrame) -> Res {
+    let Some(qm) = fr.q_per_m.as_deref() else {
+        return Err(format!("{}: the frame carries no charges", path.display()));
+    };
+    let (x0, x1, z1) = side_extent(fr);
+    let w = 1200u32;
+    let h = ((w as f64 - 70.0) * z1 / (x1 - x0) + 80.0).clamp(250.0, 1400.0) as u32;
+    with_root(path, (w, h), &|r| draw_charge(r, fr, qm), &|r| {
+        draw_charge(r, fr, qm)
+    })
 }
 
 /// Side view coloured by speed (0 to `v_max` m/s), or the contact-force network.

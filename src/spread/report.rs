@@ -72,6 +72,13 @@ pub fn summary(r: &SpreadResult) -> Value {
             "histogram_lo_C_per_kg": c.histogram.lo, "histogram_hi_C_per_kg": c.histogram.hi,
             "histogram_counts": c.histogram.counts,
         })),
+        "electrostatics_detail": r.electrostatics.as_ref().map(electro_json),
+        "capillary": if s.capillary.relative_humidity > 0.0 { json!({
+            "relative_humidity": s.capillary.relative_humidity,
+            "contact_angle_deg": s.capillary.contact_angle_deg,
+            "asperity_m": s.capillary.asperity_m,
+            "law": "Willett et al. 2000 bridge force, volume from the Kelvin equation per contact (engine term contact.capillary)",
+        }) } else { Value::Null },
         "wall_time_s": r.wall_time_s,
         "mass_balance": {
             "inserted": mb.inserted, "bed": mb.bed, "pile": mb.pile, "lost": mb.lost,
@@ -138,6 +145,98 @@ pub fn summary(r: &SpreadResult) -> Value {
     o["missing"] = json!(r.missing);
     o["paper"] = paper_values(s.preset.as_deref());
     o
+}
+
+fn quantiles(q: &super::electrostatics::Quantiles, scale: f64) -> Value {
+    json!({
+        "n": q.n, "mean": q.mean * scale, "sd": q.sd * scale, "p10": q.p10 * scale,
+        "p50": q.p50 * scale, "p90": q.p90 * scale, "max": q.max * scale,
+    })
+}
+
+/// The electrostatics section of the summary (units in the keys).
+fn electro_json(e: &super::electrostatics::ElectrostaticsReport) -> Value {
+    let st = &e.setup;
+    json!({
+        "q_per_m_C_per_kg": quantiles(&e.q_per_m, 1.0),
+        "abs_q_per_m_C_per_kg": quantiles(&e.abs_q_per_m, 1.0),
+        "bed_q_per_m_C_per_kg": quantiles(&e.bed_q_per_m, 1.0),
+        "pile_q_per_m_C_per_kg": quantiles(&e.pile_q_per_m, 1.0),
+        "particles_charge_pC": e.particles_c * 1e12,
+        "initial_charge_pC": e.initial_c * 1e12,
+        "to_ground_pC": e.to_ground_c * 1e12,
+        "to_ground_per_inserted_mass_C_per_kg": e.to_ground_per_mass_c_kg,
+        "to_walls_by_contact_pC": e.to_walls_c * 1e12,
+        "to_gas_at_breakdown_pC": e.to_gas_c * 1e12,
+        "particles_at_breakdown": e.at_breakdown,
+        "pile_force_ratio_es_over_dmt": quantiles(&e.pile_force_ratio.ratio, 1.0),
+        "pile_electrostatic_force_uN": quantiles(&e.pile_force_ratio.electrostatic_n, 1e6),
+        "pile_particles_es_above_dmt": e.pile_force_ratio.above_one,
+        "force_ratio_definition": "pile particles (ahead of the blade's front face) at the end of the travel: |q (E_others + E_image)| / (2 pi gamma R), the DMT pull-off against an equal sphere",
+        "charging_efficiency": st.model.condenser.efficiency,
+        "contact_charging": st.model.charging,
+        "contact_potential_V": st.model.condenser.contact_potential_v,
+        "condenser_gap_m": st.model.condenser.gap_m,
+        "dc_resistivity_ohm_m": st.dc_resistivity_ohm_m,
+        "contact_conductance_per_reff_S_per_m": st.model.conductance_per_reff_s_per_m,
+        "contact_leak_time_s": st.contact_leak_time_s,
+        "grounded_walls": st.model.grounded,
+        "breakdown_cap": st.model.breakdown,
+        "initial_q_per_m_C_per_kg": st.initial_q_per_m_c_kg,
+        "field_cutoff_diameters": st.field.cutoff_diameters,
+        "field_cutoff_m": st.cutoff_m,
+        "field_update_every_steps": st.field.update_every,
+        "field_image_plane": st.field.image_plane,
+        "field_updates": e.field_updates,
+        "charge_stage_s": e.charge_stage_s,
+        "field_stage_s": e.field_stage_s,
+        "notes": st.notes,
+    })
+}
+
+/// The change of every scalar measurement of `on` against `off` (two summaries of the same
+/// scenario): `{key: {"off", "on", "change", "relative"}}`.
+pub fn effect_vs_off(on: &Value, off: &Value) -> Value {
+    let mut o = serde_json::Map::new();
+    let keys = [
+        "packing_density_pct",
+        "packing_density_sd_pct",
+        "sa_um",
+        "pore_area_fraction",
+        "pore_count",
+        "pore_mean_diameter_um",
+        "mass_flow_mean_ug",
+        "mass_flow_sd_ug",
+        "contact_force_mean_uN",
+        "fc90_uN",
+        "fc90_mass_flow_correlation",
+        "avalanche_angle_deg",
+        "settled_pile_angle_deg",
+        "agglomerates",
+        "agglomerate_largest_particles",
+        "agglomerate_mass_fraction",
+        "wall_time_s",
+    ];
+    let row = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => json!({
+            "off": a, "on": b, "change": b - a,
+            "relative": if a != 0.0 { json!((b - a) / a.abs()) } else { Value::Null },
+        }),
+        _ => json!({ "off": a, "on": b }),
+    };
+    for k in keys {
+        o.insert(k.into(), row(off[k].as_f64(), on[k].as_f64()));
+    }
+    for k in ["alignment", "rotation", "deposition"] {
+        o.insert(
+            format!("regime_{k}"),
+            row(
+                off["regime_fractions"][k].as_f64(),
+                on["regime_fractions"][k].as_f64(),
+            ),
+        );
+    }
+    Value::Object(o)
 }
 
 fn io(path: &Path, e: std::io::Error) -> String {
@@ -227,6 +326,11 @@ pub fn write_all(
         plot::side_view(&p, last, vmax, true)?;
         written.push(p.display().to_string());
     }
+    if let Some(last) = frames.last().filter(|f| f.q_per_m.is_some()) {
+        let p = dir.join("charge_view.png");
+        plot::charge_view(&p, last)?;
+        written.push(p.display().to_string());
+    }
     let p = dir.join("height_map.png");
     plot::height_map(&p, &r.height_map)?;
     written.push(p.display().to_string());
@@ -238,7 +342,7 @@ pub fn write_all(
         f,
         "tribospread spread output: summary.json (every number, units in the keys), timeseries.csv, mass_flow.csv, \
          velocity_profile.csv, theta_roi_v.csv, velocity_field.csv, side_view.png, contact_forces.png, height_map.png, \
-         velocity_field.png, and spread_*.vtp frames with spread.pvd for ParaView."
+         velocity_field.png, charge_view.png (electrostatics on), and spread_*.vtp frames with spread.pvd for ParaView."
     );
     Ok(written)
 }

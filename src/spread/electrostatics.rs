@@ -1,0 +1,341 @@
+//! Electrostatics of the spreading scenario: the engine's charge stage (`dem::charge`) and field
+//! stage (`dem::field`) built from the powder's oxide data (`crate::oxide`, `data/oxide.toml`),
+//! and what a run reports about them.
+//!
+//! **Charge stage.** Condenser charging per contact (Matsusaka & Masuda 2003,
+//! doi:10.1163/156855203763593958): Δq = k ε0 A_c/z0 (V_c − ΔV), the area A_c with the physical
+//! modulus; k, V_c and z0 from the oxide data (each overridable by `[electrostatics]`); every
+//! touching pair conducts with G = 4 R*/ρ_DC (ρ_DC the powder's four-point-probe DC
+//! resistivity, the paper's Fig. 18a), i.e. a contact leak time τ_c = π ε0 ρ_DC; the stainless
+//! plate and blade are grounded sinks, the optical-glass walls insulate. The engine holds one
+//! particle–wall contact potential, so glass contacts charge with the same V_c as steel ones
+//! (stated in the output). Charges are clamped at air breakdown q ≤ 4π R² ε0 E_b.
+//!
+//! **Field stage.** Coulomb forces between charges within `cutoff_diameters` × D_max, images
+//! in the grounded plate, the paper's eq 10 (Feng & Hays 2003, doi:10.1016/j.powtec.2003.08.005)
+//! for particles touching it; the far field of the other charges is recomputed every
+//! `update_every` steps (the engine's defaults unless `[electrostatics]` sets them).
+//!
+//! **Reported** (SI inside; the JSON carries units): q/m per particle at the end (mean, sd,
+//! percentiles; bed and pile apart), the charge budget (on the particles, to ground, handed to
+//! walls by contact, lost to the gas at breakdown), and in the pile at the end of the travel the
+//! ratio of the electrostatic force on a particle, |q_i (E_i + E_image,i)|, to its DMT pull-off
+//! against an equal sphere, F_DMT = 4πγR* = 2πγR_i (γ the powder's surface energy).
+
+use dem::charge::{set_initial_charge, ChargeModel};
+use dem::field::FieldSpec;
+use dem::laws::EPSILON_0;
+use dem::measure::stats;
+use dem::prelude::World;
+use serde::Serialize;
+
+use super::SpreadSpec;
+
+/// What [`enable`] switched on.
+#[derive(Debug, Clone, Serialize)]
+pub struct Setup {
+    /// The charge model as resolved.
+    pub model: ChargeModel,
+    /// The field settings as resolved.
+    pub field: FieldSpec,
+    /// Field cutoff actually used (m).
+    pub cutoff_m: f64,
+    /// Initial q/m given to every particle (C/kg).
+    pub initial_q_per_m_c_kg: f64,
+    /// Contact leak time π ε0 ρ_DC (s).
+    pub contact_leak_time_s: f64,
+    /// DC resistivity of the powder (Ω m).
+    pub dc_resistivity_ohm_m: f64,
+    /// Where each constant came from, and what is approximated.
+    pub notes: Vec<String>,
+}
+
+/// Builds the charge and field stages on `world` from the scenario's oxide data and knobs,
+/// and gives the initial charge. Errors name the key.
+pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
+    let (ox, _plate) = crate::oxide::resolve_powder(&spec.powder.oxide)
+        .map_err(|e| format!("powder.oxide: {e}"))?;
+    let c = &spec.charge;
+    let mut cond = ox.condenser();
+    let mut notes = vec![format!(
+        "oxide data: data/oxide.toml [{}] (k {}, V_c {} V, z0 {} m, rho_DC {} ohm m; k, V_c and z0 are assumed there)",
+        ox.key,
+        cond.efficiency,
+        cond.contact_potential_v,
+        cond.gap_m,
+        ox.dc_resistivity_ohm_m.value
+    )];
+    let mut charging = true;
+    if let Some(k) = c.charging_efficiency {
+        if k > 0.0 {
+            cond.efficiency = k;
+        } else {
+            charging = false;
+        }
+        notes.push(format!(
+            "electrostatics.charging_efficiency = {k} (scenario)"
+        ));
+    }
+    if let Some(v) = c.contact_potential_v {
+        cond.contact_potential_v = v;
+        notes.push(format!(
+            "electrostatics.contact_potential_v = {v} V (scenario)"
+        ));
+    }
+    if let Some(z) = c.condenser_gap_m {
+        cond.gap_m = z;
+        notes.push(format!("electrostatics.condenser_gap_m = {z} m (scenario)"));
+    }
+    let rho = match c.dc_resistivity_ohm_m {
+        Some(r) => {
+            notes.push(format!(
+                "electrostatics.dc_resistivity_ohm_m = {r} ohm m (scenario; the oxide data's {})",
+                ox.dc_resistivity_ohm_m.value
+            ));
+            r
+        }
+        None => ox.dc_resistivity_ohm_m.value,
+    };
+    let mut model = ChargeModel::new(cond, rho);
+    model.grounded = vec!["plate".into(), "blade".into()];
+    model.breakdown = c.breakdown;
+    model.charging = charging;
+    notes.push(
+        "grounded: the stainless plate and blade (charge sinks, G = 4R/rho_DC); the optical-glass walls insulate".into(),
+    );
+    notes.push(
+        "the engine holds one particle-wall contact potential: glass-wall contacts charge with the same V_c as the steel plate and blade".into(),
+    );
+    notes.push("not modelled: images in the blade, polarisation of the glass walls, the far field beyond the cutoff (engine)".into());
+    world
+        .enable_charge(model.clone())
+        .map_err(|e| format!("electrostatics: {e}"))?;
+    let mut field = FieldSpec {
+        image_plane: Some("plate".into()),
+        ..FieldSpec::default()
+    };
+    if let Some(k) = c.field_cutoff_diameters {
+        field.cutoff_diameters = k;
+    }
+    if let Some(k) = c.field_update_every {
+        field.update_every = k;
+    }
+    if c.initial_q_per_m_c_kg != 0.0 {
+        set_initial_charge(world, c.initial_q_per_m_c_kg, c.initial_bipolar, spec.seed);
+        if c.breakdown {
+            for i in 0..world.spheres.len() {
+                let r = world.spheres.radius[i];
+                world.spheres.charge[i] =
+                    dem::laws::charge::clamp_to_breakdown(world.spheres.charge[i], r);
+            }
+        }
+        notes.push(format!(
+            "initial charge: q/m = {} C/kg on every particle{}, capped at air breakdown",
+            c.initial_q_per_m_c_kg,
+            if c.initial_bipolar {
+                " with random signs"
+            } else {
+                ""
+            }
+        ));
+    }
+    world
+        .enable_field(field.clone())
+        .map_err(|e| format!("electrostatics: {e}"))?;
+    let cutoff_m = world.field.as_ref().map_or(0.0, |f| f.cutoff_m);
+    Ok(Setup {
+        model,
+        field,
+        cutoff_m,
+        initial_q_per_m_c_kg: c.initial_q_per_m_c_kg,
+        contact_leak_time_s: std::f64::consts::PI * EPSILON_0 * rho,
+        dc_resistivity_ohm_m: rho,
+        notes,
+    })
+}
+
+/// Quantiles of a sample.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Quantiles {
+    /// Number of values.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub sd: f64,
+    /// 10th percentile.
+    pub p10: f64,
+    /// Median.
+    pub p50: f64,
+    /// 90th percentile.
+    pub p90: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Quantiles {
+    /// Of `x` (zeros for an empty sample).
+    pub fn of(x: &[f64]) -> Quantiles {
+        let q = |p| stats::quantile(x, p).unwrap_or(0.0);
+        Quantiles {
+            n: x.len(),
+            mean: stats::mean(x).unwrap_or(0.0),
+            sd: stats::sd(x).unwrap_or(0.0),
+            p10: q(0.1),
+            p50: q(0.5),
+            p90: q(0.9),
+            max: x.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(0.0),
+        }
+    }
+}
+
+/// Electrostatic force over DMT pull-off, per pile particle at the end of the travel.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct ForceRatio {
+    /// F_es/F_DMT over the charged pile particles.
+    pub ratio: Quantiles,
+    /// |F_es| (N) over the same particles.
+    pub electrostatic_n: Quantiles,
+    /// Pile particles with F_es > F_DMT.
+    pub above_one: usize,
+}
+
+/// The ratio of the electrostatic force to the DMT pull-off for the particles ahead of the
+/// blade's front face `x_front` (the pile), from the field stage's held field of the other
+/// charges and the own image in the plate.
+pub fn force_ratio_in_pile(world: &World, x_front: f64, surface_energy: f64) -> ForceRatio {
+    let s = &world.spheres;
+    let Some(f) = world.field.as_ref() else {
+        return ForceRatio::default();
+    };
+    if f.e_others.len() != s.len() {
+        return ForceRatio::default();
+    }
+    let (mut ratio, mut fes) = (Vec::new(), Vec::new());
+    for i in 0..s.len() {
+        if s.x[i][0] < x_front || s.charge[i] == 0.0 {
+            continue;
+        }
+        let q = s.charge[i];
+        let e = f.e_others[i];
+        let mut force = [q * e[0], q * e[1], q * e[2]];
+        if let Some((p, n)) = f.plane {
+            let h =
+                (s.x[i][0] - p[0]) * n[0] + (s.x[i][1] - p[1]) * n[1] + (s.x[i][2] - p[2]) * n[2];
+            if h > 0.0 {
+                let fi = q * q / (16.0 * std::f64::consts::PI * EPSILON_0 * h * h);
+                for k in 0..3 {
+                    force[k] -= fi * n[k];
+                }
+            }
+        }
+        let fm = (force[0].powi(2) + force[1].powi(2) + force[2].powi(2)).sqrt();
+        let dmt = 2.0 * std::f64::consts::PI * surface_energy * s.radius[i];
+        fes.push(fm);
+        if dmt > 0.0 {
+            ratio.push(fm / dmt);
+        }
+    }
+    ForceRatio {
+        above_one: ratio.iter().filter(|&&r| r > 1.0).count(),
+        ratio: Quantiles::of(&ratio),
+        electrostatic_n: Quantiles::of(&fes),
+    }
+}
+
+/// What a run with electrostatics reports (SI units; the JSON summary converts).
+#[derive(Debug, Clone, Serialize)]
+pub struct ElectrostaticsReport {
+    /// The stages as switched on.
+    pub setup: Setup,
+    /// q/m of every particle at the end (C/kg).
+    pub q_per_m: Quantiles,
+    /// |q/m| of every particle at the end (C/kg).
+    pub abs_q_per_m: Quantiles,
+    /// q/m of the bed particles (behind the blade) at the end (C/kg).
+    pub bed_q_per_m: Quantiles,
+    /// q/m of the pile particles (at or ahead of the blade) at the end (C/kg).
+    pub pile_q_per_m: Quantiles,
+    /// Net charge on the particles at the end (C).
+    pub particles_c: f64,
+    /// Charge that left through the grounded plate and blade (C, signed: what the particles lost).
+    pub to_ground_c: f64,
+    /// Charge handed to walls by contact charging (C).
+    pub to_walls_c: f64,
+    /// Charge removed by the breakdown cap (C).
+    pub to_gas_c: f64,
+    /// Net charge given at the start (C).
+    pub initial_c: f64,
+    /// Charge lost to ground per inserted mass (C/kg).
+    pub to_ground_per_mass_c_kg: f64,
+    /// Particles whose charge is at the breakdown cap.
+    pub at_breakdown: usize,
+    /// Electrostatic force over DMT pull-off in the pile at the end of the travel.
+    pub pile_force_ratio: ForceRatio,
+    /// Full field evaluations.
+    pub field_updates: u64,
+    /// Wall time in the charge stage (s).
+    pub charge_stage_s: f64,
+    /// Wall time in the field stage (s).
+    pub field_stage_s: f64,
+}
+
+/// The report at the end of a run.
+#[allow(clippy::too_many_arguments)]
+pub fn report(
+    setup: Setup,
+    world: &World,
+    q: &[f64],
+    m: &[f64],
+    x: &[[f64; 3]],
+    x_rear_end: f64,
+    inserted_kg: f64,
+    pile_force_ratio: ForceRatio,
+) -> ElectrostaticsReport {
+    let n = q.len().min(m.len()).min(x.len());
+    let (mut all, mut abs, mut bed, mut pile) = (vec![], vec![], vec![], vec![]);
+    let mut at_breakdown = 0;
+    for i in 0..n {
+        let v = q[i] / m[i];
+        if !v.is_finite() {
+            continue;
+        }
+        all.push(v);
+        abs.push(v.abs());
+        if x[i][0] < x_rear_end {
+            bed.push(v);
+        } else {
+            pile.push(v);
+        }
+        let r = world.spheres.radius.get(i).copied().unwrap_or(0.0);
+        let cap = dem::laws::charge::breakdown_charge(r);
+        if q[i].abs() >= cap * (1.0 - 1e-9) {
+            at_breakdown += 1;
+        }
+    }
+    let st = world.charge.as_ref();
+    let initial_c = setup.initial_q_per_m_c_kg * inserted_kg;
+    let to_ground_c = st.map_or(0.0, |c| c.to_ground_c);
+    ElectrostaticsReport {
+        q_per_m: Quantiles::of(&all),
+        abs_q_per_m: Quantiles::of(&abs),
+        bed_q_per_m: Quantiles::of(&bed),
+        pile_q_per_m: Quantiles::of(&pile),
+        particles_c: q.iter().sum(),
+        to_ground_c,
+        to_walls_c: st.map_or(0.0, |c| c.to_walls_c),
+        to_gas_c: st.map_or(0.0, |c| c.to_gas_c),
+        initial_c,
+        to_ground_per_mass_c_kg: if inserted_kg > 0.0 {
+            to_ground_c / inserted_kg
+        } else {
+            0.0
+        },
+        at_breakdown,
+        pile_force_ratio,
+        field_updates: world.field.as_ref().map_or(0, |f| f.updates),
+        charge_stage_s: st.map_or(0.0, |c| c.time_s),
+        field_stage_s: world.field.as_ref().map_or(0.0, |f| f.time_s),
+        setup,
+    }
+}

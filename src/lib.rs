@@ -6,5 +6,6 @@ pub mod closure;
 pub mod cohesion;
 pub mod demo;
 pub mod oxide;
+pub mod predict;
 pub mod spread;
 pub mod sweep;

@@ -12,6 +12,7 @@ mod fit;
 mod loop_cmd;
 mod piv;
 mod powder;
+mod predict;
 mod spread;
 mod sweep;
 mod validate;
@@ -54,6 +55,8 @@ enum Command {
     Charge(charge::Args),
     /// Close the loop on spreading observables: residual, missing effect, error before/after.
     Loop(loop_cmd::Args),
+    /// Predict from the model what another oxide thickness would do to charge, cohesion and spreading.
+    Predict(predict::Args),
     /// Run many simulations from a spec in parallel (rayon; MPI ranks with --features mpi), resumable.
     Sweep(sweep::Args),
     /// Sample a powder (size and multi-sphere shape distributions) and report D-values, elongated fraction and clumps.
@@ -76,6 +79,7 @@ pub fn try_main() -> CliResult {
         Command::Cohesion(a) => cohesion::run(a),
         Command::Charge(a) => charge::run(a),
         Command::Loop(a) => loop_cmd::run(a),
+        Command::Predict(a) => predict::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Powder(a) => powder::run(a),
         Command::Piv(a) => piv::run(a),

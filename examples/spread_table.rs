@@ -6,7 +6,8 @@
 //! cargo run --release --example spread_table -- standard OUT ga prep p-size p-shape p-friction p-cohesion
 //! ```
 //!
-//! `NAME@E` runs preset NAME with the softened modulus E (Pa) instead of the scale's.
+//! `NAME@E` runs preset NAME with the softened modulus E (Pa) instead of the scale's; a suffix
+//! `+on` runs it with electrostatics on (`ga@1e7+on`); `NAME#S` uses seed S.
 
 use std::path::PathBuf;
 
@@ -33,9 +34,17 @@ fn main() {
     println!("| powder | particles | ρ_PB % (paper) | Sa µm (paper exp.) | avalanche ° (paper) | mass flow µg/bin mean ± sd (paper) | F_c mean µN (paper) | F_c-90 µN (paper) | r(F_c-90, flow) | alignment / rotation / deposition | agglomerates | run time s |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for arg in &args[2..] {
-        let (name, e_sim) = match arg.split_once('@') {
+        let (base, es_on) = match arg.strip_suffix("+on") {
+            Some(b) => (b, true),
+            None => (arg.as_str(), false),
+        };
+        let (base, seed) = match base.split_once('#') {
+            Some((n, s)) => (n, s.parse::<u64>().ok()),
+            None => (base, None),
+        };
+        let (name, e_sim) = match base.split_once('@') {
             Some((n, e)) => (n, e.parse::<f64>().ok()),
-            None => (arg.as_str(), None),
+            None => (base, None),
         };
         let mut spec = match SpreadSpec::preset(name) {
             Ok(s) => s,
@@ -45,11 +54,28 @@ fn main() {
             }
         };
         spec.scale = scale;
+        if es_on {
+            spec.electrostatics = spread::Electrostatics::On;
+            spec.name = format!("{} (electrostatics on)", spec.name);
+        }
+        if let Some(s) = seed {
+            spec.seed = s;
+            spec.name = format!("{} (seed {s})", spec.name);
+        }
         if let Some(e) = e_sim {
             spec.domain.sim_youngs_modulus_pa = Some(e);
             spec.name = format!("{} (E_sim {e:.0e} Pa)", spec.name);
         }
-        let (r, _) = match spread::run(&spec, None, &mut |_| {}) {
+        let mut last = -1i64;
+        let label = spec.name.clone();
+        let mut on_progress = |p: spread::Progress| {
+            let pct = (100.0 * p.sim_time_s / p.sim_total_s.max(1e-30)) as i64;
+            if pct / 5 != last / 5 {
+                last = pct;
+                eprintln!("{label}: {} {pct} % after {:.0} s", p.phase, p.wall_s);
+            }
+        };
+        let (r, _) = match spread::run(&spec, None, &mut on_progress) {
             Ok(x) => x,
             Err(e) => {
                 println!("| {} | failed: {e} |", spec.name);
@@ -58,7 +84,12 @@ fn main() {
         };
         let s = spread::report::summary(&r);
         let _ = std::fs::write(
-            out.join(format!("{}.json", arg.replace('@', "_E"))),
+            out.join(format!(
+                "{}.json",
+                arg.replace('@', "_E")
+                    .replace('+', "_")
+                    .replace('#', "_seed")
+            )),
             serde_json::to_string_pretty(&s).unwrap_or_default(),
         );
         let p = &s["paper"];

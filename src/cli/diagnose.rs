@@ -9,7 +9,9 @@ use impedance::derived::derive;
 use impedance::diagnose::{diagnose, Criterion, DiagnoseOptions, Diagnosis};
 use impedance::fit::FitResult;
 
-use super::fit::{check_band, circuit, derived_json, load, parameters_json};
+use super::fit::{
+    check_plot, circuit, derived_json, num, parameters_json, write_stdout, Selection,
+};
 use super::{CliError, CliResult};
 
 /// Find the effect the declared circuit lacks, add it, and report the error before and after.
@@ -28,25 +30,14 @@ pub struct Args {
     /// Information criterion: bic or aic.
     #[arg(long, default_value = "bic")]
     pub criterion: String,
-    /// Cycle of a multi-cycle file.
-    #[arg(long)]
-    pub cycle: Option<usize>,
-    /// Lowest frequency to use (Hz).
-    #[arg(long)]
-    pub fmin: Option<f64>,
-    /// Highest frequency to use (Hz).
-    #[arg(long)]
-    pub fmax: Option<f64>,
+    #[command(flatten)]
+    pub select: Selection,
     /// JSON on stdout.
     #[arg(long)]
     pub json: bool,
     /// Figure of the data, the declared and the final fit with residuals (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-}
-
-fn num(v: f64) -> Value {
-    serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
 
 /// R_o and τ of the oxide arc (R1 with C1 or CPE1), where the circuit has one.
@@ -182,11 +173,9 @@ pub fn run(a: Args) -> CliResult {
             )))
         }
     };
-    check_band(a.fmin, a.fmax)?;
-    if let Some(p) = &a.plot {
-        figure::Format::from_path(p).map_err(CliError::input)?;
-    }
-    let spectra = load(&a.file, a.cycle, a.fmin, a.fmax)?;
+    a.select.check()?;
+    check_plot(a.plot.as_deref())?;
+    let spectra = a.select.load(&a.file)?;
     let n = spectra.len();
     let mut out = String::new();
     for (k, s) in spectra.iter().enumerate() {
@@ -225,9 +214,6 @@ pub fn run(a: Args) -> CliResult {
                 .map_err(CliError::input)?;
         }
     }
-    use std::io::Write;
-    std::io::stdout()
-        .write_all(out.as_bytes())
-        .map_err(|e| CliError::io("stdout", e))?;
+    write_stdout(&out)?;
     Ok(0)
 }

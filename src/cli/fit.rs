@@ -29,21 +29,14 @@ pub struct Args {
     /// Residual weighting: modulus, proportional, unit or boukamp.
     #[arg(long, default_value = "modulus")]
     pub weight: String,
-    /// Lowest frequency to use (Hz).
-    #[arg(long)]
-    pub fmin: Option<f64>,
-    /// Highest frequency to use (Hz).
-    #[arg(long)]
-    pub fmax: Option<f64>,
+    #[command(flatten)]
+    pub select: Selection,
     /// Initial guesses, NAME=VALUE,... (a guess for every free parameter gives a single start).
     #[arg(long)]
     pub initial: Option<String>,
     /// Fixed parameters, NAME=VALUE,...
     #[arg(long)]
     pub fix: Option<String>,
-    /// Cycle of a multi-cycle file (BioLogic), 1-based as in the file.
-    #[arg(long)]
-    pub cycle: Option<usize>,
     /// Relative permittivity of the film, for its thickness d = e0*er*A/C (needs --area).
     #[arg(long)]
     pub epsilon_r: Option<f64>,
@@ -56,6 +49,51 @@ pub struct Args {
     /// Figure of data and fit (.svg or .png); several spectra get -1, -2, ... suffixes.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+}
+
+/// Which part of a file is used: the cycle and the frequency band (`fit`, `validate` and
+/// `diagnose` share these flags).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct Selection {
+    /// Lowest frequency to use (Hz).
+    #[arg(long)]
+    pub fmin: Option<f64>,
+    /// Highest frequency to use (Hz).
+    #[arg(long)]
+    pub fmax: Option<f64>,
+    /// Cycle of a multi-cycle file (BioLogic), 1-based as in the file.
+    #[arg(long)]
+    pub cycle: Option<usize>,
+}
+
+impl Selection {
+    /// Checks the band (before any file is read).
+    pub(crate) fn check(&self) -> Result<(), CliError> {
+        check_band(self.fmin, self.fmax)
+    }
+
+    /// Reads one file: its spectra (the chosen cycle only, when given), cut to the band.
+    pub(crate) fn load(&self, path: &Path) -> Result<Vec<Spectrum>, CliError> {
+        load(path, self.cycle, self.fmin, self.fmax)
+    }
+}
+
+/// Checks that a --plot path names a known figure format (before any work is done).
+pub(crate) fn check_plot(plot: Option<&Path>) -> Result<(), CliError> {
+    match plot {
+        Some(p) => figure::Format::from_path(p)
+            .map(|_| ())
+            .map_err(CliError::input),
+        None => Ok(()),
+    }
+}
+
+/// Writes a command's report to stdout.
+pub(crate) fn write_stdout(out: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    std::io::stdout()
+        .write_all(out.as_bytes())
+        .map_err(|e| CliError::io("stdout", e))
 }
 
 /// Extensions a folder scan skips (documents, figures, results), never spectra.
@@ -101,7 +139,7 @@ pub(crate) fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
 }
 
 /// Checks --fmin/--fmax.
-pub(crate) fn check_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<(), CliError> {
+fn check_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<(), CliError> {
     for (name, v) in [("--fmin", fmin), ("--fmax", fmax)] {
         if let Some(v) = v {
             if !(v.is_finite() && v > 0.0) {
@@ -122,7 +160,7 @@ pub(crate) fn check_band(fmin: Option<f64>, fmax: Option<f64>) -> Result<(), Cli
 }
 
 /// Reads one file: its spectra (the chosen cycle only, when given), cut to the band.
-pub(crate) fn load(
+fn load(
     path: &Path,
     cycle: Option<usize>,
     fmin: Option<f64>,
@@ -191,8 +229,8 @@ pub(crate) fn circuit(s: &str) -> Result<Circuit, CliError> {
     Circuit::parse(s).map_err(|e| CliError::input(format!("--circuit: {e}")))
 }
 
-fn num(v: f64) -> Value {
-    // JSON has no NaN/inf: they become null
+/// A JSON number; NaN and ±∞ (JSON has none) become null.
+pub(crate) fn num(v: f64) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
 
@@ -299,11 +337,9 @@ pub fn run(a: Args) -> CliResult {
             a.weight
         ))
     })?;
-    check_band(a.fmin, a.fmax)?;
+    a.select.check()?;
     let fm = film(a.epsilon_r, a.area)?;
-    if let Some(p) = &a.plot {
-        figure::Format::from_path(p).map_err(CliError::input)?;
-    }
+    check_plot(a.plot.as_deref())?;
     let opts = FitOptions {
         weight,
         initial: name_values("--initial", a.initial.as_deref())?,
@@ -324,7 +360,7 @@ pub fn run(a: Args) -> CliResult {
     let files = expand(&a.files)?;
     let spectra: Vec<Spectrum> = files
         .par_iter()
-        .map(|p| load(p, a.cycle, a.fmin, a.fmax))
+        .map(|p| a.select.load(p))
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .flatten()
@@ -370,9 +406,6 @@ pub fn run(a: Args) -> CliResult {
                 .map_err(CliError::input)?;
         }
     }
-    use std::io::Write;
-    std::io::stdout()
-        .write_all(out.as_bytes())
-        .map_err(|e| CliError::io("stdout", e))?;
+    write_stdout(&out)?;
     Ok(if all_converged { 0 } else { 1 })
 }

@@ -6,7 +6,7 @@ use serde_json::json;
 
 use impedance::kk::{lin_kk, KkOptions};
 
-use super::fit::{check_band, load};
+use super::fit::{check_plot, write_stdout, Selection};
 use super::{CliError, CliResult};
 
 /// Check a spectrum with the Lin-KK test (Kramers-Kronig compliance).
@@ -21,15 +21,8 @@ pub struct Args {
     /// mu cut-off of the element-number search (Schoenleber et al. 2014).
     #[arg(long, default_value_t = 0.85)]
     pub c: f64,
-    /// Cycle of a multi-cycle file.
-    #[arg(long)]
-    pub cycle: Option<usize>,
-    /// Lowest frequency to use (Hz).
-    #[arg(long)]
-    pub fmin: Option<f64>,
-    /// Highest frequency to use (Hz).
-    #[arg(long)]
-    pub fmax: Option<f64>,
+    #[command(flatten)]
+    pub select: Selection,
     /// JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -46,11 +39,9 @@ pub fn run(a: Args) -> CliResult {
     if !(a.c.is_finite() && a.c > 0.0 && a.c <= 1.0) {
         return Err(CliError::input(format!("--c {}: must be in (0, 1]", a.c)));
     }
-    check_band(a.fmin, a.fmax)?;
-    if let Some(p) = &a.plot {
-        figure::Format::from_path(p).map_err(CliError::input)?;
-    }
-    let spectra = load(&a.file, a.cycle, a.fmin, a.fmax)?;
+    a.select.check()?;
+    check_plot(a.plot.as_deref())?;
+    let spectra = a.select.load(&a.file)?;
     let mut out = String::new();
     let mut all_valid = true;
     let n = spectra.len();
@@ -100,9 +91,6 @@ pub fn run(a: Args) -> CliResult {
                 .map_err(CliError::input)?;
         }
     }
-    use std::io::Write;
-    std::io::stdout()
-        .write_all(out.as_bytes())
-        .map_err(|e| CliError::io("stdout", e))?;
+    write_stdout(&out)?;
     Ok(if a.check && !all_valid { 1 } else { 0 })
 }

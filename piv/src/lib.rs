@@ -18,7 +18,9 @@
 //! 7. [`regime`]: alignment / rotation / deposition classification of a regular velocity grid —
 //!    the one implementation used for PIV fields and for simulated velocity grids alike;
 //! 8. [`render`]: synthetic camera frames of simulated particles;
-//! 9. [`plot`]: quiver, speed map and regime map pictures.
+//! 9. [`truth`]: the velocity field rendered frames should give, from the simulator's particles
+//!    (pixel-weighted over the visible particles per window), and a PIV field's agreement with it;
+//! 10. [`plot`]: quiver, speed map and regime map pictures.
 //!
 //! Conventions: image coordinates, origin at the top-left corner of the top-left pixel (pixel
 //! edges at integers, pixel (row i, col j) centred at (j + ½, i + ½)), x = column
@@ -34,6 +36,7 @@ pub mod peak;
 pub mod plot;
 pub mod regime;
 pub mod render;
+pub mod truth;
 pub mod validate;
 
 pub use correlate::{piv_pair, Normalisation, PivSettings, WindowGrid};

@@ -289,8 +289,7 @@ impl ParticleTable {
     pub fn read(path: &std::path::Path) -> Result<ParticleTable, PivError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| PivError::file(path, format!("cannot read: {e}")))?;
-        ParticleTable::from_csv_str(&text)
-            .map_err(|m| PivError::file(path, m))
+        ParticleTable::from_csv_str(&text).map_err(|m| PivError::file(path, m))
     }
 
     /// Parses the CSV text of [`write_particle_table`] (header line first, `#` comments).
@@ -315,16 +314,21 @@ impl ParticleTable {
             let mut row = [0.0f64; 6];
             let mut fields = line.split(',');
             for (c, slot) in row.iter_mut().enumerate() {
-                let f = fields.next().ok_or_else(|| {
-                    format!("line {}: 6 columns expected, found {c}", n + 1)
-                })?;
+                let f = fields
+                    .next()
+                    .ok_or_else(|| format!("line {}: 6 columns expected, found {c}", n + 1))?;
                 *slot = f
                     .trim()
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| {
-                        format!("line {}, column {}: `{}` is not a finite number", n + 1, c + 1, f.trim())
+                        format!(
+                            "line {}, column {}: `{}` is not a finite number",
+                            n + 1,
+                            c + 1,
+                            f.trim()
+                        )
                     })?;
             }
             if fields.next().is_some() {
@@ -341,7 +345,9 @@ impl ParticleTable {
             t.vz.push(row[5]);
         }
         if !header {
-            return Err(format!("empty; expected the header `{PARTICLE_TABLE_HEADER}`"));
+            return Err(format!(
+                "empty; expected the header `{PARTICLE_TABLE_HEADER}`"
+            ));
         }
         Ok(t)
     }
@@ -358,7 +364,10 @@ pub fn write_particle_table(
     vz: &[f64],
 ) -> Result<(), PivError> {
     let n = p.x.len();
-    if p.z.len() != n || p.radius.len() != n || vx.len() != n || vz.len() != n
+    if p.z.len() != n
+        || p.radius.len() != n
+        || vx.len() != n
+        || vz.len() != n
         || p.depth.is_some_and(|d| d.len() != n)
     {
         return Err(PivError::file(path, "particle slices differ in length"));

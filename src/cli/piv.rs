@@ -10,6 +10,8 @@ use ::piv::image_io::{expand_sequence, read_image, Calibration, Image};
 use ::piv::multipass::piv_multipass_with;
 use ::piv::plot::{draw, Picture};
 use ::piv::regime::{classify, RegimeMap, RegimeSettings};
+use ::piv::render::ParticleTable;
+use ::piv::truth::{self, Agreement, ReferenceField, RenderedCamera};
 use ::piv::validate::{replace_outliers, validate, Mask, ValidationSettings, Validity};
 use ::piv::SubpixelMethod;
 
@@ -19,7 +21,8 @@ use super::{CliError, CliResult};
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  tribospread piv a.png b.png --json\n  \
 tribospread piv --sequence 'frames/*.png' --um-per-px 5 --dt 1e-4 --out piv-out --average\n  \
-tribospread piv a.bmp b.bmp --window 32 --overlap 16 --search 64 --passes 3 --deform --regimes --out out\n\n\
+tribospread piv a.bmp b.bmp --window 32 --overlap 16 --search 64 --passes 3 --deform --regimes --out out\n  \
+tribospread piv --sequence 'frames/*.png' --calibration frames/camera.toml --compare-sim frames --passes 3 --deform --average\n\n\
 Coordinates: x, y are window centres in px, origin at the frame's top-left corner, y downward;\n\
 u, v are px/frame (v positive downward) unless --um-per-px and/or --dt are given (then m/s,\n\
 m/frame or px/s). --overlap is in px of the interrogation window: grid step = window - overlap.")]
@@ -105,6 +108,13 @@ pub struct Args {
     /// Directory for CSV/JSON fields and PNG pictures (quiver, speed, regimes).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Compare with the simulation: the folder `tribospread spread --render-frames` wrote
+    /// (camera.toml, and frame_NNNNN.csv beside each frame); needs a calibration in m/s.
+    #[arg(long)]
+    pub compare_sim: Option<PathBuf>,
+    /// Windows with less than this fraction of pixels showing particles are not compared.
+    #[arg(long, default_value_t = 0.5)]
+    pub compare_min_coverage: f64,
 }
 
 fn parse_range(flag: &str, s: &Option<String>) -> Result<Option<(f64, f64)>, CliError> {
@@ -288,6 +298,129 @@ struct PairResult {
     field: VectorField,
     counts: Validity,
     regimes: Option<RegimeMap>,
+    comparison: Option<Comparison>,
+}
+
+/// The field of a pair against the simulator's particle velocities.
+struct Comparison {
+    reference: ReferenceField,
+    agreement: Agreement,
+    matched: Option<(usize, usize)>,
+}
+
+/// The simulation's side of `--compare-sim`: camera and the particle table of each frame.
+struct SimFrames {
+    dir: PathBuf,
+    camera: RenderedCamera,
+    min_coverage: f64,
+}
+
+impl SimFrames {
+    fn open(a: &Args, unit: &str) -> Result<Option<SimFrames>, CliError> {
+        let Some(dir) = &a.compare_sim else {
+            return Ok(None);
+        };
+        if unit != "m/s" {
+            return Err(CliError::input(format!(
+                "--compare-sim {}: needs the PIV field in m/s; give --calibration {}/camera.toml \
+                 (or --um-per-px and --dt)",
+                dir.display(),
+                dir.display()
+            )));
+        }
+        let c = a.compare_min_coverage;
+        if !(c.is_finite() && (0.0..=1.0).contains(&c)) {
+            return Err(CliError::input(format!(
+                "--compare-min-coverage {c}: must be in [0, 1]"
+            )));
+        }
+        let camera = RenderedCamera::read(&dir.join("camera.toml"))
+            .map_err(|e| CliError::input(e.to_string()))?;
+        Ok(Some(SimFrames {
+            dir: dir.clone(),
+            camera,
+            min_coverage: c,
+        }))
+    }
+
+    /// The particle table of a frame: `DIR/<frame stem>.csv`.
+    fn table(&self, frame: &Path) -> Result<ParticleTable, CliError> {
+        let stem = frame.file_stem().unwrap_or_default();
+        let p = self.dir.join(stem).with_extension("csv");
+        ParticleTable::read(&p).map_err(|e| CliError::input(format!("--compare-sim: {e}")))
+    }
+
+    fn compare(
+        &self,
+        pa: &Path,
+        pb: &Path,
+        field: &VectorField,
+        scale: f64,
+    ) -> Result<Comparison, CliError> {
+        let (ta, tb) = (self.table(pa)?, self.table(pb)?);
+        if (self.camera.camera.width, self.camera.camera.height) == (0, 0) {
+            return Err(CliError::input("--compare-sim: empty camera"));
+        }
+        let err = |e: ::piv::PivError| CliError::input(format!("--compare-sim: {e}"));
+        let reference = truth::reference_field(
+            &ta,
+            Some(&tb),
+            &self.camera,
+            &field.x,
+            &field.y,
+            field.window,
+        )
+        .map_err(err)?;
+        let (_, _, m) = truth::midpoint_velocities(&ta, Some(&tb), self.camera.dt_s);
+        let agreement = truth::compare(field, scale, &reference, self.min_coverage).map_err(err)?;
+        Ok(Comparison {
+            reference,
+            agreement,
+            matched: Some((m, ta.len())),
+        })
+    }
+}
+
+fn comparison_json(c: &Comparison) -> Value {
+    let mut o = serde_json::to_value(c.agreement).unwrap_or(Value::Null);
+    if let Value::Object(m) = &mut o {
+        for v in m.values_mut() {
+            if v.as_f64().is_some_and(|x| !x.is_finite()) {
+                *v = Value::Null;
+            }
+        }
+        m.insert(
+            "reference".into(),
+            json!("pixel-weighted mean velocity of the visible simulated particles per window, lab frame, v downward"),
+        );
+        if let Some((matched, n)) = c.matched {
+            m.insert("particles_matched".into(), json!(matched));
+            m.insert("particles".into(), json!(n));
+        }
+    }
+    o
+}
+
+fn comparison_line(c: &Comparison) -> String {
+    let a = &c.agreement;
+    format!(
+        "  vs simulation ({} windows with >= {:.0} % particle cover): valid {} ({:.1} %), \
+         RMS du {:.2} mm/s, dv {:.2} mm/s, median du {:.2}, dv {:.2} mm/s, \
+         correlation u {:.3}, v {:.3}, gain {:.3} (sim RMS u {:.2}, v {:.2} mm/s)\n",
+        a.covered,
+        100.0 * a.min_coverage,
+        a.valid,
+        100.0 * a.valid_fraction,
+        a.rms_du_mm_s,
+        a.rms_dv_mm_s,
+        a.median_du_mm_s,
+        a.median_dv_mm_s,
+        a.correlation_u,
+        a.correlation_v,
+        a.gain,
+        a.rms_u_sim_mm_s,
+        a.rms_v_sim_mm_s
+    )
 }
 
 fn process(
@@ -354,6 +487,9 @@ fn field_json(r: &PairResult, plan: &Plan, unit: &str, scale: f64) -> Value {
         "median_v": num(mv * scale),
         "vectors": vectors,
     });
+    if let Some(c) = &r.comparison {
+        o["comparison"] = comparison_json(c);
+    }
     if let Some(m) = &r.regimes {
         o["regimes"] = json!({
             "fractions": m.fractions, "dominant": m.dominant, "determined": m.determined,
@@ -378,6 +514,12 @@ fn write_outputs(
         std::fs::write(&p, text).map_err(|e| CliError::io(p.display(), e))
     };
     write(format!("{stem}.csv"), r.field.to_csv(scale, unit))?;
+    if let Some(c) = &r.comparison {
+        write(
+            format!("{stem}_vs_sim.csv"),
+            truth::comparison_csv(&r.field, scale, &c.reference),
+        )?;
+    }
     write(
         format!("{stem}.json"),
         serde_json::to_string_pretty(json_obj).unwrap_or_default(),
@@ -452,6 +594,8 @@ pub fn run(a: Args) -> CliResult {
         blade_direction: a.blade_direction,
         ..Default::default()
     };
+    let sim = SimFrames::open(&a, unit)?;
+    let mut references = Vec::new();
     let mut mask: Option<Mask> = None;
     let mut fields = Vec::new();
     let mut stdout = String::new();
@@ -483,12 +627,17 @@ pub fn run(a: Args) -> CliResult {
         } else {
             None
         };
+        let comparison = match &sim {
+            Some(sf) => Some(sf.compare(pa, pb, &field, scale)?),
+            None => None,
+        };
         let r = PairResult {
             a: pa.clone(),
             b: pb.clone(),
             field,
             counts,
             regimes,
+            comparison,
         };
         let obj = field_json(&r, &plan, unit, scale);
         if a.json {
@@ -506,6 +655,9 @@ pub fn run(a: Args) -> CliResult {
                     100.0 * m.fractions.alignment, 100.0 * m.fractions.rotation, 100.0 * m.fractions.deposition, m.determined, m.dominant
                 ));
             }
+            if let Some(c) = &r.comparison {
+                stdout.push_str(&comparison_line(c));
+            }
         }
         if let Some(dir) = &a.out {
             write_outputs(
@@ -519,6 +671,9 @@ pub fn run(a: Args) -> CliResult {
             )?;
         }
         fields.push(r.field);
+        if let Some(c) = r.comparison {
+            references.push(c.reference);
+        }
     }
     if a.average && fields.len() > 1 {
         let avg = VectorField::time_average(&fields).ok_or_else(|| {
@@ -533,12 +688,27 @@ pub fn run(a: Args) -> CliResult {
         } else {
             None
         };
+        let comparison = match &sim {
+            Some(sf) => {
+                let reference = ReferenceField::time_average(&references, sf.min_coverage)
+                    .ok_or_else(|| CliError::input("--compare-sim: reference grids differ"))?;
+                let agreement = truth::compare(&avg, scale, &reference, sf.min_coverage)
+                    .map_err(|e| CliError::input(format!("--compare-sim: {e}")))?;
+                Some(Comparison {
+                    reference,
+                    agreement,
+                    matched: None,
+                })
+            }
+            None => None,
+        };
         let r = PairResult {
             a: PathBuf::from("average"),
             b: PathBuf::from(format!("{} pairs", fields.len())),
             field: avg,
             counts,
             regimes,
+            comparison,
         };
         let mut obj = field_json(&r, &plan, unit, scale);
         obj["average_of_pairs"] = json!(fields.len());
@@ -554,6 +724,9 @@ pub fn run(a: Args) -> CliResult {
                 mu * scale,
                 mv * scale
             ));
+            if let Some(c) = &r.comparison {
+                stdout.push_str(&comparison_line(c));
+            }
         }
         if let Some(dir) = &a.out {
             write_outputs(dir, "average", &r, None, &obj, unit, scale)?;

@@ -8,9 +8,18 @@
 //! * the declared friction of the powder model (sliding and rolling);
 //! * `surface_energy` γ replaces that DMT γ; `friction` sets χs with χr scaled by the declared
 //!   ratio;
-//! * `electrostatic_charge`, `capillary_bridges` and `shape` are refused with the reason (the
-//!   engine has no charge-transfer term in its contact loop, no liquid-bridge term, and
-//!   integrates spheres only); the loop reports such candidates as unavailable.
+//! * `electrostatic_charge` q/m: electrostatics on, every particle given q/m of random sign
+//!   (a tribocharged powder of one material charges both ways) before settling, held on the
+//!   cores — contact charging off (`charging_efficiency = 0`) and no leak through the films
+//!   (`dc_resistivity_ohm_m = 1e14`, leak time π ε0 ρ ≈ 3e3 s) — so that the strength is the
+//!   retained q/m the loop means; capped at air breakdown per particle; image charges in the
+//!   grounded plate, field forces with the engine's cutoff;
+//! * `capillary_bridges` RH: `[capillary] relative_humidity` (the engine's Willett bridge with
+//!   the Kelvin volume), contact angle of the declared model, asperity gap = its rms roughness
+//!   (as in the surrogate); the engine admits RH ≤ 0.95, higher strengths fail and are dropped;
+//! * `shape` is refused with the reason (the engine replaces every shape distribution by
+//!   spheres, so `powder.elongated_fraction` has no effect yet); the loop reports it as
+//!   unavailable.
 //!
 //! Observables: packing density (eq 3), Sa (eq 4), the avalanche angle of the pile during
 //! spreading, mass flow through RoI-v (mean and sd per bin), contact force in RoI-f (mean and
@@ -22,6 +31,10 @@ use super::model::ModelConfig;
 use super::observable::{Observable, Observables};
 use super::simulator::Simulator;
 use crate::spread::config::{Electrostatics, Scale, SpreadSpec};
+
+/// DC resistivity that holds an imposed charge on the cores for the whole run (leak time
+/// π ε0 ρ ≈ 2.8e3 s), Ω·m; the engine's admissible maximum.
+pub const HELD_CHARGE_RESISTIVITY_OHM_M: f64 = 1e14;
 
 /// The spreading simulator at one scale.
 #[derive(Clone, Debug)]
@@ -69,10 +82,21 @@ impl SpreadSimulator {
                     spec.powder.rolling_friction = ratio * e.strength;
                 }
                 Effect::ElectrostaticCharge => {
-                    return Err("spread simulator: no charge-transfer or electrostatic force in the contact loop yet".into())
+                    if e.strength > 0.0 {
+                        spec.electrostatics = Electrostatics::On;
+                        spec.charge.charging_efficiency = Some(0.0);
+                        spec.charge.dc_resistivity_ohm_m = Some(HELD_CHARGE_RESISTIVITY_OHM_M);
+                        spec.charge.initial_q_per_m_c_kg = e.strength;
+                        spec.charge.initial_bipolar = true;
+                        spec.charge.breakdown = true;
+                    }
                 }
-                Effect::CapillaryBridges => return Err("spread simulator: no liquid-bridge force in the contact loop yet".into()),
-                Effect::Shape => return Err("spread simulator: multi-sphere clumps are not integrated yet (spheres only)".into()),
+                Effect::CapillaryBridges => {
+                    spec.capillary.relative_humidity = e.strength;
+                    spec.capillary.contact_angle_deg = p.water_contact_angle_rad.to_degrees();
+                    spec.capillary.asperity_m = p.roughness_rms_m;
+                }
+                Effect::Shape => return Err("spread simulator: the spreading engine replaces every shape distribution by spheres (no multi-sphere bodies yet), so an elongated fraction has no effect".into()),
             }
         }
         spec.validate()?;
@@ -133,9 +157,29 @@ mod tests {
         let spec = s.scenario(&c.with(Effect::Friction, 0.6), 1).unwrap();
         assert_eq!(spec.powder.sliding_friction, 0.6);
         assert!((spec.powder.rolling_friction - 0.6 * 0.36 / 0.43).abs() < 1e-12);
-        let e = s
+        let spec = s
             .scenario(&c.with(Effect::ElectrostaticCharge, 1e-5), 1)
-            .unwrap_err();
-        assert!(e.contains("electrostatic"), "{e}");
+            .unwrap();
+        assert_eq!(spec.electrostatics, Electrostatics::On);
+        assert_eq!(spec.charge.initial_q_per_m_c_kg, 1e-5);
+        assert_eq!(spec.charge.charging_efficiency, Some(0.0));
+        assert!(spec.charge.initial_bipolar);
+        // the declared strength (0) leaves electrostatics off
+        let spec = s
+            .scenario(&c.with(Effect::ElectrostaticCharge, 0.0), 1)
+            .unwrap();
+        assert_eq!(spec.electrostatics, Electrostatics::Off);
+        let spec = s
+            .scenario(&c.with(Effect::CapillaryBridges, 0.5), 1)
+            .unwrap();
+        assert_eq!(spec.capillary.relative_humidity, 0.5);
+        assert!((spec.capillary.contact_angle_deg - 40.0).abs() < 1e-9);
+        assert_eq!(spec.capillary.asperity_m, c.powder.roughness_rms_m);
+        // beyond the engine's RH limit: an error, not a panic
+        assert!(s
+            .scenario(&c.with(Effect::CapillaryBridges, 0.99), 1)
+            .is_err());
+        let e = s.scenario(&c.with(Effect::Shape, 0.3), 1).unwrap_err();
+        assert!(e.contains("spheres"), "{e}");
     }
 }

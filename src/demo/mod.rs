@@ -8,6 +8,8 @@
 
 pub mod cohesion;
 pub mod impedance;
+pub mod r#loop;
+pub mod predict;
 pub mod spreading;
 
 use std::path::{Path, PathBuf};
@@ -83,6 +85,8 @@ pub fn run(out: &Path) -> Result<Demo, String> {
     impedance::run(&mut d)?;
     cohesion::run(&mut d)?;
     spreading::run(&mut d)?;
+    r#loop::run(&mut d)?;
+    predict::run(&mut d)?;
     d.write()?;
     d.progress(&format!(
         "wrote {} and {}",

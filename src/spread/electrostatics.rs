@@ -42,6 +42,8 @@ pub struct Setup {
     pub cutoff_m: f64,
     /// Initial q/m given to every particle (C/kg).
     pub initial_q_per_m_c_kg: f64,
+    /// Net initial charge as given, before the breakdown cap (C).
+    pub initial_c: f64,
     /// Contact leak time π ε0 ρ_DC (s).
     pub contact_leak_time_s: f64,
     /// DC resistivity of the powder (Ω m).
@@ -122,15 +124,8 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
     }
     if c.initial_q_per_m_c_kg != 0.0 {
         set_initial_charge(world, c.initial_q_per_m_c_kg, c.initial_bipolar, spec.seed);
-        if c.breakdown {
-            for i in 0..world.spheres.len() {
-                let r = world.spheres.radius[i];
-                world.spheres.charge[i] =
-                    dem::laws::charge::clamp_to_breakdown(world.spheres.charge[i], r);
-            }
-        }
         notes.push(format!(
-            "initial charge: q/m = {} C/kg on every particle{}, capped at air breakdown",
+            "initial charge: q/m = {} C/kg on every particle{}, capped at air breakdown by the charge stage's first step (the excess counted as lost to the gas)",
             c.initial_q_per_m_c_kg,
             if c.initial_bipolar {
                 " with random signs"
@@ -143,11 +138,13 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
         .enable_field(field.clone())
         .map_err(|e| format!("electrostatics: {e}"))?;
     let cutoff_m = world.field.as_ref().map_or(0.0, |f| f.cutoff_m);
+    let initial_c = world.spheres.charge.iter().sum();
     Ok(Setup {
         model,
         field,
         cutoff_m,
         initial_q_per_m_c_kg: c.initial_q_per_m_c_kg,
+        initial_c,
         contact_leak_time_s: std::f64::consts::PI * EPSILON_0 * rho,
         dc_resistivity_ohm_m: rho,
         notes,
@@ -264,7 +261,7 @@ pub struct ElectrostaticsReport {
     pub to_walls_c: f64,
     /// Charge removed by the breakdown cap (C).
     pub to_gas_c: f64,
-    /// Net charge given at the start (C).
+    /// Net charge given at the start (C). Budget: particles = initial − to_walls − to_ground − to_gas.
     pub initial_c: f64,
     /// Charge lost to ground per inserted mass (C/kg).
     pub to_ground_per_mass_c_kg: f64,
@@ -314,7 +311,7 @@ pub fn report(
         }
     }
     let st = world.charge.as_ref();
-    let initial_c = setup.initial_q_per_m_c_kg * inserted_kg;
+    let initial_c = setup.initial_c;
     let to_ground_c = st.map_or(0.0, |c| c.to_ground_c);
     ElectrostaticsReport {
         q_per_m: Quantiles::of(&all),

@@ -1,0 +1,221 @@
+//! End-to-end tests of `tribospread spread` with electrostatics and capillarity on a small
+//! scenario (a few hundred particles, 1 mm of travel): a non-zero charge distribution whose
+//! budget closes, the breakdown cap, every measurement finite, a retained charge that changes
+//! the pile against the electrostatics-off run, and liquid bridges that change the bed.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tribospread"))
+}
+
+const SMALL: &str = "preset = \"prep\"\nscale = \"quick\"\n[domain]\nwidth_m = 0.4e-3\ntravel_m = 1.0e-3\n\
+pile_length_m = 0.8e-3\npile_height_m = 0.8e-3\npile_particles = 300\nsettle_time_s = 0.005\nframes = 2\n\
+[measure]\nmass_flow_bin_s = 1e-3\n";
+
+fn dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "tribospread-spread-es-{tag}-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(scenario: &Path, extra: &[&str]) -> Value {
+    let out = bin()
+        .args(["spread", "--json", "--scenario"])
+        .arg(scenario)
+        .args(extra)
+        .output()
+        .expect("run tribospread");
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v.get(key)
+        .and_then(Value::as_f64)
+        .unwrap_or_else(|| panic!("{key} missing or not a number: {:?}", v.get(key)))
+}
+
+/// Contact charging from the oxide data, with the off run beside it: (summary, folder).
+fn charged() -> &'static (Value, PathBuf) {
+    static RUN: OnceLock<(Value, PathBuf)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let d = dir("contact");
+        let f = d.join("s.toml");
+        std::fs::write(&f, SMALL).unwrap();
+        let out = d.join("out");
+        let v = run(
+            &f,
+            &[
+                "--electrostatics",
+                "on",
+                "--compare-off",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
+        (v, out)
+    })
+}
+
+#[test]
+fn contact_charging_gives_a_charge_distribution_whose_budget_closes() {
+    let (v, out) = charged();
+    assert_eq!(v["electrostatics"], "on");
+    // the engine's stages are on: nothing about electrostatics is "missing"
+    assert!(!v["missing"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|m| m.as_str().unwrap().contains("electrostatics")));
+    let c = &v["charge_q_per_m"];
+    assert_eq!(c["histogram_counts"].as_array().unwrap().len(), 40);
+    let e = &v["electrostatics_detail"];
+    let q = &e["q_per_m_C_per_kg"];
+    assert_eq!(num(q, "n") as u64, num(v, "n_particles") as u64);
+    assert!(num(q, "sd") > 0.0, "charge distribution is zero: {q}");
+    assert!(num(&e["abs_q_per_m_C_per_kg"], "max") > 0.0);
+    // contact charging through V_c > 0 puts charge on the particles from the walls
+    assert!(num(e, "to_walls_by_contact_pC") < 0.0);
+    // charge budget: on the particles = initial - handed to walls - to ground - to the gas
+    let lhs = num(e, "particles_charge_pC");
+    let rhs = num(e, "initial_charge_pC")
+        - num(e, "to_walls_by_contact_pC")
+        - num(e, "to_ground_pC")
+        - num(e, "to_gas_at_breakdown_pC");
+    let scale = num(e, "to_walls_by_contact_pC").abs() + num(e, "to_ground_pC").abs();
+    assert!(
+        (lhs - rhs).abs() <= 1e-6 * scale + 1e-12,
+        "budget {lhs} vs {rhs} pC"
+    );
+    // the leak time is pi eps0 rho_DC of the PREP oxide data (23.21 ohm m): 0.65 ns
+    let tau = num(e, "contact_leak_time_s");
+    assert!((tau - std::f64::consts::PI * 8.854_187_8128e-12 * 23.21).abs() < 1e-3 * tau);
+    let r = &e["pile_force_ratio_es_over_dmt"];
+    assert!(num(r, "n") > 0.0 && num(r, "p90").is_finite());
+    // every measurement is finite, and the comparison with the off run is reported
+    for key in [
+        "packing_density_pct",
+        "sa_um",
+        "mass_flow_mean_ug",
+        "fc90_uN",
+        "avalanche_angle_deg",
+    ] {
+        assert!(num(v, key).is_finite(), "{key}");
+        let row = &v["effect_vs_off"][key];
+        assert!(
+            num(row, "off").is_finite() && num(row, "on").is_finite(),
+            "{key}: {row}"
+        );
+    }
+    let mb = &v["mass_balance"];
+    let n = |k: &str| mb[k].as_u64().unwrap();
+    assert_eq!(n("bed") + n("pile") + n("lost"), n("inserted"));
+    assert_eq!(n("lost"), 0);
+    let len = std::fs::metadata(out.join("charge_view.png"))
+        .map(|m| m.len())
+        .unwrap_or(0);
+    assert!(len > 0, "charge_view.png missing");
+}
+
+#[test]
+fn retained_charge_at_breakdown_repels_the_pile() {
+    // A unipolar retained charge on an insulating bed: capped at air breakdown per particle,
+    // the like charges push the settled pile apart (Coulomb repulsion beats the PREP DMT
+    // pull-off, 2 pi gamma R ~ 0.1 uN, against q^2/(16 pi eps0 R^2) ~ 0.2 uN at breakdown).
+    let d = dir("retained");
+    let f = d.join("q.toml");
+    std::fs::write(
+        &f,
+        format!(
+            "{SMALL}[electrostatics]\nmode = \"on\"\ndc_resistivity_ohm_m = 1e12\ninitial_q_per_m_c_kg = 1e-3\n"
+        ),
+    )
+    .unwrap();
+    let on = run(&f, &["--compare-off"]);
+    let e = &on["electrostatics_detail"];
+    // the cap: |q|/m <= 3 eps0 E_b/(rho R) for the smallest particle (R = 20 um at quick scale)
+    let cap = 3.0 * 8.854_187_8128e-12 * 3.0e6 / (7970.0 * 20e-6);
+    let qmax = num(&e["abs_q_per_m_C_per_kg"], "max");
+    assert!(qmax <= cap * (1.0 + 1e-9), "{qmax} > {cap}");
+    assert!(num(e, "to_gas_at_breakdown_pC") > 0.0);
+    assert!(num(e, "particles_at_breakdown") > 0.0);
+    let eff = &on["effect_vs_off"]["settled_pile_angle_deg"];
+    let (a_off, a_on) = (num(eff, "off"), num(eff, "on"));
+    assert!(
+        a_on < a_off - 10.0,
+        "charged pile {a_on} deg, uncharged {a_off} deg"
+    );
+}
+
+#[test]
+fn humidity_bridges_change_the_bed() {
+    let d = dir("capillary");
+    let f0 = d.join("dry.toml");
+    std::fs::write(&f0, SMALL).unwrap();
+    let f1 = d.join("wet.toml");
+    std::fs::write(
+        &f1,
+        format!("{SMALL}[capillary]\nrelative_humidity = 0.4\n"),
+    )
+    .unwrap();
+    let dry = run(&f0, &[]);
+    let wet = run(&f1, &[]);
+    assert!(dry["capillary"].is_null());
+    assert_eq!(num(&wet["capillary"], "relative_humidity"), 0.4);
+    // a water bridge pulls 2 pi (2R*) gamma_w ~ 20 uN at contact, 100x the PREP DMT pull-off:
+    // the wet powder passes the gap in lumps and leaves a looser bed
+    let (p0, p1) = (
+        num(&dry, "packing_density_pct"),
+        num(&wet, "packing_density_pct"),
+    );
+    assert!(p1 < p0, "wet {p1} % vs dry {p0} %");
+}
+
+#[test]
+fn bad_strength_keys_are_refused() {
+    let d = dir("bad");
+    let f = d.join("bad.toml");
+    std::fs::write(
+        &f,
+        "[electrostatics]\nmode = \"on\"\ncharging_efficiency = 2.0\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["spread", "--scenario"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("electrostatics.charging_efficiency"),
+        "{err}"
+    );
+    std::fs::write(&f, "[capillary]\nhumidity = 0.4\n").unwrap();
+    let out = bin()
+        .args(["spread", "--scenario"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 2") && err.contains("humidity"), "{err}");
+    let out = bin()
+        .args(["spread", "--preset", "prep", "--compare-off"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -801,6 +801,15 @@ fn conclude(
         }
         s.push_str(". ");
     }
+    let (cp0, cp1) = (first.contact_potential_n, last.contact_potential_n);
+    s.push_str(&format!(
+        "The contact-potential force across the two films at U = V_c = {} V (assumed; zero between particles of one material,          acting where a particle touches the steel) is {}–{} N, {}–{}x van der Waals, and falls as 1/d: if it acts,          thinner films are the more cohesive ones. ",
+        sig(p.contact_potential_v.value),
+        sig(cp0),
+        sig(cp1),
+        sig(cp0 / first.vdw_rough_n),
+        sig(cp1 / last.vdw_rough_n)
+    ));
     s.push_str(if crit.exists {
         "Critical thickness: "
     } else {

@@ -229,3 +229,35 @@ pub fn run(d: &mut Demo) -> Result<(), String> {
     d.record("loop", Value::Object(json_all));
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_writes_reports_and_summary() {
+        let dir =
+            std::env::temp_dir().join(format!("tribospread-demo-loop-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut d = Demo::new(&dir);
+        run(&mut d).unwrap();
+        for name in ["ga", "prep"] {
+            let s = &d.summary["loop"][name];
+            assert_eq!(s["observables"].as_array().unwrap().len(), 2, "{s}");
+            assert!(s["chi2_before"].as_f64().unwrap() >= s["chi2_after"].as_f64().unwrap());
+            let es = &s["electrostatic_charge"];
+            assert!(es["breakdown_q_per_m_C_per_kg"].as_f64().unwrap() > 1e-4);
+            assert!(es["saturation_q_per_m_C_per_kg"].as_f64().unwrap() < 1e-5);
+            assert!(es["verdict"]
+                .as_str()
+                .unwrap()
+                .contains("Electrostatic charge"));
+            assert!(dir.join(format!("loop_{name}.md")).exists());
+            assert!(dir.join(format!("loop_{name}.json")).exists());
+        }
+        let (title, body) = &d.sections[0];
+        assert!(title.contains("Closed loop"));
+        assert!(body.contains("surrogate"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -104,3 +104,35 @@ pub fn run(d: &mut Demo) -> Result<(), String> {
     d.record("predict_oxide", Value::Object(json));
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_writes_figures_and_summary() {
+        let dir =
+            std::env::temp_dir().join(format!("tribospread-demo-predict-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut d = Demo::new(&dir);
+        run(&mut d).unwrap();
+        for name in ["prep", "ga"] {
+            let s = &d.summary["predict_oxide"][name];
+            let rows = s["rows"].as_array().unwrap();
+            assert_eq!(rows.len(), THICKNESSES_NM.len());
+            assert!(
+                rows[0]["tau_s"]["value"].as_f64().unwrap()
+                    < rows[5]["tau_s"]["value"].as_f64().unwrap()
+            );
+            assert!(rows[0]["spreading"]["packing_density_pct"]["value"].is_number());
+            assert!(s["critical"]["statement"].is_string());
+            let fig = dir.join(s["figure"].as_str().unwrap());
+            assert!(
+                std::fs::metadata(&fig).unwrap().len() > 20_000,
+                "{}",
+                fig.display()
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

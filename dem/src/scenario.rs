@@ -439,6 +439,46 @@ pub struct LatticeSpec {
     pub velocity_jitter: Option<f64>,
 }
 
+/// `[powder]`: a powder (size and shape distributions) rain-inserted into a region, spheres and
+/// rigid multi-sphere clumps mixed ([`crate::powder`], [`crate::powder::insert::rain`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowderSpec {
+    /// A bundled powder: "ga" or "prep" (data/powders/).
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// A powder file (TOML, see docs/powders.md), relative to the scenario file.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+    /// Material of the particles (its density replaces the powder's).
+    pub material: String,
+    /// Number of particles (bodies) to insert.
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Or the mass to insert, kg.
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Insertion region, lower corner, m.
+    pub lo: Vec3,
+    /// Insertion region, upper corner, m (raised to hold the bodies at `fill_fraction`; the
+    /// domain's top is raised with it when needed).
+    pub hi: Vec3,
+    /// Solid fraction of the rain, (0, 0.3] (default 0.15).
+    #[serde(default)]
+    pub fill_fraction: Option<f64>,
+    /// Initial velocity of every body, m/s.
+    #[serde(default)]
+    pub velocity: Option<Vec3>,
+    /// "powder" (default: the powder's shape distribution) or "spheres" (same sizes, all
+    /// spheres: the P-size comparison).
+    #[serde(default)]
+    pub shape: Option<String>,
+    /// Replace the powder's elongated fraction (ψ_S < 0.9), [0, 1]; see
+    /// [`crate::powder::shape::ShapeDistribution::with_elongated_fraction`].
+    #[serde(default)]
+    pub elongated_fraction: Option<f64>,
+}
+
 /// `[domain]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -517,6 +557,9 @@ pub struct ScenarioFile {
     /// lattice: the spheres.
     #[serde(default)]
     pub lattice: Option<LatticeSpec>,
+    /// powder: the powder and its insertion.
+    #[serde(default)]
+    pub powder: Option<PowderSpec>,
     /// The contact model.
     #[serde(default)]
     pub contact: Option<ContactSpec>,
@@ -706,9 +749,26 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
                 }
             }
         }
+        "powder" => {
+            let ps = spec
+                .powder
+                .as_ref()
+                .ok_or("kind = \"powder\" needs a [powder] table")?;
+            let mut d = domain
+                .clone()
+                .ok_or("kind = \"powder\" needs a [domain] table")?;
+            let placed = insert_powder(ps, base, spec.seed.unwrap_or(1))?;
+            if placed.0.region.max[2] > d.hi[2] && !d.periodic[2] {
+                d.hi[2] = placed.0.region.max[2] + 0.05 * (d.hi[2] - d.lo[2]);
+            }
+            builder = WorldBuilder::new(d.clone());
+            domain = Some(d);
+            let m = index_of(&ps.material, &mut builder, "powder.material")?;
+            builder.insertion(m, &placed.0, &placed.1);
+        }
         other => {
             return Err(format!(
-                "key `kind`: \"{other}\" is not one of \"lammps_data\", \"lattice\""
+                "key `kind`: \"{other}\" is not one of \"lammps_data\", \"lattice\", \"powder\""
             ))
         }
     }
@@ -823,6 +883,77 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
         csv_columns,
         description: spec.description.clone().unwrap_or_default(),
     })
+}
+
+/// Draws and rain-inserts the bodies of a `[powder]` table; returns the insertion and the
+/// templates it used. Errors name the key.
+fn insert_powder(
+    ps: &PowderSpec,
+    base: &Path,
+    seed: u64,
+) -> Result<
+    (
+        crate::powder::insert::Insertion,
+        Vec<crate::powder::clump::ClumpTemplate>,
+    ),
+    String,
+> {
+    use crate::powder::{insert, preset, shape::ShapeDistribution, Powder};
+    use rand::SeedableRng;
+    let mut powder: Powder = match (&ps.preset, &ps.file) {
+        (Some(p), None) => Powder::preset(p).map_err(|e| format!("key `powder.preset`: {e}"))?,
+        (None, Some(f)) => {
+            preset::load(&base.join(f)).map_err(|e| format!("key `powder.file`: {e}"))?
+        }
+        _ => return Err("[powder]: give exactly one of `preset` and `file`".into()),
+    };
+    match ps.shape.as_deref().unwrap_or("powder") {
+        "powder" => {}
+        "spheres" => powder.shape = ShapeDistribution::spheres(),
+        other => {
+            return Err(format!(
+                "key `powder.shape`: \"{other}\" is not one of \"powder\", \"spheres\""
+            ))
+        }
+    }
+    if let Some(f) = ps.elongated_fraction {
+        powder.shape = powder
+            .shape
+            .with_elongated_fraction(f)
+            .map_err(|e| format!("key `powder.elongated_fraction`: {e}"))?;
+    }
+    let library = powder
+        .shape_library()
+        .map_err(|e| format!("[powder]: clump generation failed: {e}"))?;
+    let templates = library.templates();
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let draws = match (ps.count, ps.mass_kg) {
+        (Some(n), None) if n > 0 => powder.draw_count(n, &mut rng),
+        (None, Some(m)) if m.is_finite() && m > 0.0 => powder.draw_mass(m, &mut rng),
+        _ => return Err("[powder]: give exactly one of `count` (>= 1) and `mass_kg` (> 0)".into()),
+    };
+    let mut opts = insert::RainOptions::new(insert::Region {
+        min: ps.lo,
+        max: ps.hi,
+    });
+    if let Some(f) = ps.fill_fraction {
+        opts.fill_fraction = f;
+    }
+    if let Some(v) = ps.velocity {
+        opts.velocity = v;
+    }
+    let placed =
+        insert::rain(&templates, &draws, &opts, &mut rng).map_err(|e| format!("[powder]: {e}"))?;
+    if !placed.not_placed.is_empty() {
+        return Err(format!(
+            "[powder]: {} of {} bodies found no room in the region (lo {:?}, hi {:?} m); enlarge it or lower `fill_fraction`",
+            placed.not_placed.len(),
+            draws.len(),
+            ps.lo,
+            ps.hi
+        ));
+    }
+    Ok((placed, templates))
 }
 
 /// SplitMix64, a small seeded generator (Steele, Lea & Flood, OOPSLA 2014).

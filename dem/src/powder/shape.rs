@@ -806,6 +806,48 @@ impl ShapeDistribution {
             .sum()
     }
 
+    /// The same classes with the elongated ones (target ψ_S < 0.9) re-weighted to a number
+    /// fraction `f` ∈ [0, 1] and the others to 1 − f, each group keeping its internal
+    /// proportions (a strength knob: "the GA shape mix with more or fewer elongated
+    /// particles"). A distribution without round classes gains a sphere class when f < 1; one
+    /// without elongated classes cannot be given any (error).
+    pub fn with_elongated_fraction(&self, f: f64) -> Result<ShapeDistribution, String> {
+        if !(0.0..=1.0).contains(&f) {
+            return Err(format!("elongated fraction {f} is not in [0, 1]"));
+        }
+        let f0 = self.elongated_fraction();
+        let mut classes = self.classes.clone();
+        if f > 0.0 && f0 <= 0.0 {
+            return Err(
+                "the powder has no elongated class (ψ_S < 0.9) to give weight to; add one".into(),
+            );
+        }
+        if f < 1.0 && f0 >= 1.0 {
+            let mut round = ShapeDistribution::spheres().classes;
+            round[0].weight = 0.0;
+            classes.extend(round);
+        }
+        let round_total: f64 = classes
+            .iter()
+            .filter(|c| c.target.sphericity >= ELONGATED_BELOW)
+            .map(|c| c.weight)
+            .sum();
+        let n_round = classes
+            .iter()
+            .filter(|c| c.target.sphericity >= ELONGATED_BELOW)
+            .count();
+        for c in classes.iter_mut() {
+            if c.target.sphericity < ELONGATED_BELOW {
+                c.weight *= f / f0;
+            } else if round_total > 0.0 {
+                c.weight *= (1.0 - f) / round_total;
+            } else {
+                c.weight = (1.0 - f) / n_round as f64;
+            }
+        }
+        ShapeDistribution::new(classes)
+    }
+
     /// Picks a class with probability equal to its weight, from a uniform number u ∈ [0, 1).
     pub fn class_for(&self, u: f64) -> usize {
         let mut acc = 0.0;

@@ -181,15 +181,9 @@ fn oxide(d: &Diagnosis, ro: f64, tau: f64) -> Option<(f64, f64, f64, f64)> {
             Some((r.values[i], x.value, r.stderr[i], x.stderr))
         })
         .collect();
-    // R1 with C1 when the branch is not a plain R‖C (the Warburg sits in series with R1):
-    // τ = R1·C1, σ_τ² = C1²σ_R1² + R1²σ_C1² + 2·R1·C1·cov(R1, C1)
-    if let (Some(i), Some(j)) = (r.circuit.index_of("R1"), r.circuit.index_of("C1")) {
-        let n = r.values.len();
-        let (rv, cv) = (r.values[i], r.values[j]);
-        let var = cv * cv * r.covariance[i * n + i]
-            + rv * rv * r.covariance[j * n + j]
-            + 2.0 * rv * cv * r.covariance[i * n + j];
-        arcs.push((rv, rv * cv, r.stderr[i], var.max(0.0).sqrt()));
+    // R1 with C1 or CPE1 also when the branch is not a plain R‖C (a Warburg in series with R1)
+    if let Some(x) = impedance::diagnose::oxide(r) {
+        arcs.push((x.r_ohm, x.tau_s, x.r_stderr_ohm, x.tau_stderr_s));
     }
     arcs.into_iter().min_by(|a, b| {
         let e = |x: &(f64, f64, f64, f64)| (x.0 / ro - 1.0).abs() + (x.1 / tau - 1.0).abs();

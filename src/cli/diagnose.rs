@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use serde_json::{json, Map, Value};
 
 use impedance::derived::derive;
-use impedance::diagnose::{diagnose, Criterion, DiagnoseOptions, Diagnosis};
-use impedance::fit::FitResult;
+use impedance::diagnose::{diagnose, oxide, Criterion, DiagnoseOptions, Diagnosis};
 
 use super::fit::{
     check_plot, circuit, derived_json, num, parameters_json, write_stdout, Selection,
@@ -40,17 +39,6 @@ pub struct Args {
     pub plot: Option<PathBuf>,
 }
 
-/// R_o and τ of the oxide arc (R1 with C1 or CPE1), where the circuit has one.
-fn oxide(r: &FitResult) -> Option<(f64, f64)> {
-    let ro = r.value("R1")?;
-    let tau = match (r.value("C1"), r.value("CPE1_0"), r.value("CPE1_1")) {
-        (Some(c), _, _) => ro * c,
-        (None, Some(q), Some(n)) => (ro * q).powf(1.0 / n),
-        _ => return None,
-    };
-    Some((ro, tau))
-}
-
 /// The JSON object of a diagnosis.
 pub(crate) fn diagnosis_json(file: &str, d: &Diagnosis) -> Value {
     let steps: Vec<Value> = d
@@ -73,7 +61,10 @@ pub(crate) fn diagnosis_json(file: &str, d: &Diagnosis) -> Value {
             o.insert(
                 "oxide".into(),
                 match s.fit.as_ref().and_then(oxide) {
-                    Some((ro, tau)) => json!({"R_o_ohm": num(ro), "tau_s": num(tau)}),
+                    Some(x) => {
+                        json!({"R_o_ohm": num(x.r_ohm), "R_o_stderr_ohm": num(x.r_stderr_ohm),
+                                      "tau_s": num(x.tau_s), "tau_stderr_s": num(x.tau_stderr_s)})
+                    }
                     None => Value::Null,
                 },
             );
@@ -142,9 +133,17 @@ fn text(file: &str, d: &Diagnosis) -> String {
             s.delta_criterion
         ));
         let now = s.fit.as_ref().and_then(oxide);
-        if let (Some((r0, t0)), Some((r1, t1))) = (prev, now) {
+        if let (Some(a), Some(b)) = (prev, now) {
             t.push_str(&format!(
-                "  R_o {r0:.4e} -> {r1:.4e} Ohm, tau {t0:.4e} -> {t1:.4e} s\n"
+                "  R_o {:.4e} -> {:.4e} ± {:.2e} Ohm ({:.2} %), tau {:.4e} -> {:.4e} ± {:.2e} s ({:.2} %)\n",
+                a.r_ohm,
+                b.r_ohm,
+                b.r_stderr_ohm,
+                100.0 * b.r_stderr_ohm / b.r_ohm,
+                a.tau_s,
+                b.tau_s,
+                b.tau_stderr_s,
+                100.0 * b.tau_stderr_s / b.tau_s
             ));
         }
         if now.is_some() {

@@ -185,6 +185,58 @@ pub struct Diagnosis {
     pub criterion: Criterion,
 }
 
+/// The oxide arc of the paper's model R_m + R_o‖C in a (possibly extended) fit: R1 with C1,
+/// τ = R1·C1, or with CPE1, τ = (R1·Q)^(1/n); also when R1 carries a Warburg in series.
+/// Standard errors by first-order propagation with the fit's covariance:
+/// ∂τ/∂R = C, ∂τ/∂C = R; for a CPE ∂τ/∂R = τ/(nR), ∂τ/∂Q = τ/(nQ), ∂τ/∂n = −τ·ln τ/n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oxide {
+    /// R_o = R1 (Ω).
+    pub r_ohm: f64,
+    /// Its standard error (Ω).
+    pub r_stderr_ohm: f64,
+    /// τ of the R1 arc (s).
+    pub tau_s: f64,
+    /// Its standard error (s).
+    pub tau_stderr_s: f64,
+}
+
+/// The oxide arc of `r` (R1 with C1 or CPE1), where the circuit has one.
+pub fn oxide(r: &FitResult) -> Option<Oxide> {
+    let c = &r.circuit;
+    let i = c.index_of("R1")?;
+    let ro = r.values[i];
+    // (τ, [(parameter index, ∂τ/∂p)])
+    let (tau, grad): (f64, Vec<(usize, f64)>) = if let Some(j) = c.index_of("C1") {
+        let cv = r.values[j];
+        (ro * cv, vec![(i, cv), (j, ro)])
+    } else {
+        let (jq, jn) = (c.index_of("CPE1_0")?, c.index_of("CPE1_1")?);
+        let (q, n) = (r.values[jq], r.values[jn]);
+        let t = (ro * q).powf(1.0 / n);
+        (
+            t,
+            vec![(i, t / (n * ro)), (jq, t / (n * q)), (jn, -t * t.ln() / n)],
+        )
+    };
+    let np = r.values.len();
+    let var: f64 = grad
+        .iter()
+        .flat_map(|&(a, ga)| grad.iter().map(move |&(b, gb)| (a, ga, b, gb)))
+        .map(|(a, ga, b, gb)| ga * gb * r.covariance[a * np + b])
+        .sum();
+    Some(Oxide {
+        r_ohm: ro,
+        r_stderr_ohm: r.stderr[i],
+        tau_s: tau,
+        tau_stderr_s: if var.is_finite() {
+            var.max(0.0).sqrt()
+        } else {
+            f64::INFINITY
+        },
+    })
+}
+
 fn index_of(e: &ElementRef) -> usize {
     e.index.parse().unwrap_or(0)
 }
@@ -532,6 +584,36 @@ pub fn diagnose(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The propagated σ_τ against `derived`'s, which differentiates numerically.
+    #[test]
+    fn oxide_uncertainty_matches_the_numerical_propagation() {
+        use crate::synth::{log_frequencies, spectrum};
+        let f = log_frequencies(1.0, 2e6, 10);
+        for (text, p, key) in [
+            ("R0-p(R1,C1)", vec![483.2, 569.2, 2.1e-10], "tau_R1_C1_s"),
+            (
+                "R0-p(R1,CPE1)",
+                vec![483.2, 9.0e4, 3.28e-6f64.powf(0.85) / 9.0e4, 0.85],
+                "tau_R1_CPE1_s",
+            ),
+        ] {
+            let c = Circuit::parse(text).unwrap();
+            let s = spectrum(&c, &p, &f, 0.004, 7, "t");
+            let r = fit(&s, &c, &FitOptions::default()).unwrap();
+            let x = oxide(&r).unwrap();
+            let d = crate::derived::derive(&r, None);
+            let want = d.iter().find(|d| d.key == key).unwrap();
+            assert!((x.tau_s / want.value - 1.0).abs() < 1e-12, "{text}");
+            assert!(
+                (x.tau_stderr_s / want.stderr - 1.0).abs() < 1e-3,
+                "{text}: {} vs {}",
+                x.tau_stderr_s,
+                want.stderr
+            );
+            assert_eq!(x.r_stderr_ohm, r.stderr[1]);
+        }
+    }
 
     #[test]
     fn candidate_edits_are_local() {

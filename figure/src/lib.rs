@@ -3,7 +3,10 @@
 //! Plots are drawn with `plotters` and must not depend on system font libraries, so a free
 //! font (DejaVu Sans, Bitstream Vera licence, see `assets/DejaVuSans-LICENSE.txt`) is bundled
 //! and registered once as the `sans-serif` family. Call [`init`] (idempotent) before drawing,
-//! and use [`Format::from_path`] to pick SVG or PNG by the file's extension.
+//! and use [`Format::from_path`] to pick SVG or PNG by the file's extension. Colour maps for
+//! every picture are in [`colormap`] (`viridis` for magnitudes, `diverging` for signed values).
+
+pub mod colormap;
 
 use std::path::Path;
 use std::sync::Once;

@@ -70,29 +70,9 @@ fn frame_extent(field: &VectorField, picture: &Picture) -> (f64, f64) {
     (w.max(1.0), h.max(1.0))
 }
 
-/// A perceptually ordered colour map (viridis, 5 anchors, linear in between), t ∈ [0, 1].
-pub fn viridis(t: f64) -> RGBColor {
-    const A: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    } * 4.0;
-    let i = (t.floor() as usize).min(3);
-    let f = t - i as f64;
-    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
-    RGBColor(
-        mix(A[i].0, A[i + 1].0),
-        mix(A[i].1, A[i + 1].1),
-        mix(A[i].2, A[i + 1].2),
-    )
-}
+/// The shared sequential colour map ([`figure::colormap::viridis`]); re-exported here for the
+/// callers that used `piv::plot::viridis`.
+pub use figure::colormap::viridis;
 
 fn regime_colour(r: Regime) -> RGBColor {
     match r {

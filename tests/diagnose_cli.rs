@@ -62,6 +62,14 @@ fn json_contract_and_inductive_cell() {
         steps[0]["rel_rmse_after"].as_f64().unwrap()
             < steps[0]["rel_rmse_before"].as_f64().unwrap()
     );
+    // R_o and τ of the oxide arc after every step, with standard errors (σ > 0, σ < value)
+    for s in steps {
+        let ox = &s["oxide"];
+        for (k, e) in [("R_o_ohm", "R_o_stderr_ohm"), ("tau_s", "tau_stderr_s")] {
+            let (x, sx) = (ox[k].as_f64().unwrap(), ox[e].as_f64().unwrap());
+            assert!(x > 0.0 && sx > 0.0 && sx < x, "{k} {x} ± {sx}");
+        }
+    }
     // the README's ladder: L ≈ 28 nH
     let l = steps[0]["parameters"]["L2"]["value"].as_f64().unwrap();
     assert!((2.0e-8..4.0e-8).contains(&l), "L = {l}");

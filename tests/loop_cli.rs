@@ -193,6 +193,35 @@ fn the_paper_data_run_and_report_every_observable_with_its_source() {
 }
 
 #[test]
+fn observables_restrict_the_residual() {
+    // the demo's loop: the paper's measured packing density and Sa only
+    let r = json(&[
+        "loop",
+        "--powder",
+        "ga",
+        "--observables",
+        "packing_density,sa",
+        "--json",
+    ]);
+    let keys: Vec<&str> = r["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["observable"].as_str().unwrap())
+        .collect();
+    assert_eq!(keys, ["packing_density", "sa"]);
+    assert_eq!(r["n_observables"], 2);
+    // chi2 before is the sum of the squared residuals of those two
+    let chi2: f64 = r["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["z_before"].as_f64().unwrap().powi(2))
+        .sum();
+    assert!((chi2 - r["chi2_before"].as_f64().unwrap()).abs() < 1e-9 * chi2.max(1.0));
+}
+
+#[test]
 fn the_loop_is_deterministic_and_independent_of_threads() {
     let args = [
         "loop",
@@ -229,6 +258,14 @@ fn bad_input_is_one_line_with_exit_code_2() {
         ),
         (vec!["loop", "--powder", "nonesuch"], "neither a preset"),
         (vec!["loop", "--seeds", "0"], "--seeds"),
+        (
+            vec!["loop", "--observables", "packing_density,wetness"],
+            "unknown observable \"wetness\"",
+        ),
+        (
+            vec!["loop", "--observables", "fc90"],
+            "none of fc90 is measured",
+        ),
     ] {
         let out = run(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

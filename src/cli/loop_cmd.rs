@@ -10,7 +10,7 @@ use tribospread::closure::spread_sim::SpreadSimulator;
 use tribospread::closure::synthetic::synthetic_measurements;
 use tribospread::closure::{
     close_loop, report, Effect, EffectStrength, Executor, LoopOptions, MeasuredSet, ModelConfig,
-    PowderModel, RayonExecutor, Simulator, Surrogate,
+    Observable, PowderModel, RayonExecutor, Simulator, Surrogate,
 };
 
 use super::{CliError, CliResult};
@@ -20,6 +20,7 @@ use super::{CliError, CliResult};
 #[command(after_help = "Examples:\n  tribospread loop --powder ga\n  \
 tribospread loop --powder prep --synthetic friction=0.4 --seeds 3\n  \
 tribospread loop --powder ga --synthetic none --json\n  \
+tribospread loop --powder ga --observables packing_density,sa\n  \
 tribospread loop --measured my_bed.toml --powder my_powder.toml --out loop-out\n\n\
 The simulator is the closed-form surrogate (src/closure/surrogate.rs) until the DEM spreading \
 simulator implements closure::Simulator. Strengths are in SI: electrostatic_charge q/m in C/kg, \
@@ -62,6 +63,10 @@ pub struct Args {
     /// Candidates to try, comma-separated (default: all five).
     #[arg(long, value_delimiter = ',')]
     pub candidates: Option<Vec<String>>,
+    /// Hold the model against these observables only, comma-separated (e.g.
+    /// packing_density,sa; default every measured one the simulator produces).
+    #[arg(long, value_delimiter = ',')]
+    pub observables: Option<Vec<String>>,
     /// Also hold the model against the paper's simulated values (kind = "simulation").
     #[arg(long)]
     pub include_simulated: bool,
@@ -251,6 +256,38 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
                 )));
             }
             t
+        }
+    };
+    let targets = match &args.observables {
+        None => targets,
+        Some(names) => {
+            let wanted = names
+                .iter()
+                .map(|n| {
+                    Observable::from_key(n.trim()).ok_or_else(|| {
+                        CliError::input(format!(
+                            "--observables: unknown observable \"{n}\" (observables: {})",
+                            Observable::ALL
+                                .iter()
+                                .map(|o| o.key())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let kept: Vec<_> = targets
+                .into_iter()
+                .filter(|t| wanted.contains(&t.observable))
+                .collect();
+            if kept.is_empty() {
+                return Err(CliError::input(format!(
+                    "--observables: none of {} is measured for powder \"{}\"",
+                    names.join(","),
+                    declared.powder.name
+                )));
+            }
+            kept
         }
     };
     let mut rep = close_loop(

@@ -82,13 +82,18 @@ fn every_measurement_is_computed_and_finite() {
     assert!((sum - 1.0).abs() < 1e-9, "regime fractions sum to {sum}");
     let r = num(v, "fc90_mass_flow_correlation");
     assert!((-1.0..=1.0).contains(&r));
-    // The softened modulus is stated with its consequences; missing engine features are named.
+    // The softened modulus is stated with its consequences; nothing about shapes is missing.
     assert!(v["softening"][0].as_str().unwrap().contains("softened"));
-    assert!(v["missing"]
+    assert!(!v["missing"]
         .as_array()
         .unwrap()
         .iter()
         .any(|m| m.as_str().unwrap().contains("clumps")));
+    // PREP's shape distribution (data/powders/prep.toml) holds elongated clumps: more spheres
+    // than bodies, and an elongated share near its 8 %
+    assert!(num(v, "n_spheres") > num(v, "n_particles"));
+    let fe = num(v, "elongated_fraction");
+    assert!(fe > 0.03 && fe < 0.15, "elongated fraction {fe}");
 }
 
 #[test]

@@ -245,7 +245,7 @@ pub fn force_ratio_in_pile(world: &World, x_front: f64, surface_energy: f64) -> 
 pub struct ElectrostaticsReport {
     /// The stages as switched on.
     pub setup: Setup,
-    /// q/m of every particle at the end (C/kg).
+    /// q/m of every particle (body) at the end (C/kg).
     pub q_per_m: Quantiles,
     /// |q/m| of every particle at the end (C/kg).
     pub abs_q_per_m: Quantiles,
@@ -265,7 +265,7 @@ pub struct ElectrostaticsReport {
     pub initial_c: f64,
     /// Charge lost to ground per inserted mass (C/kg).
     pub to_ground_per_mass_c_kg: f64,
-    /// Particles whose charge is at the breakdown cap.
+    /// Spheres (clump members one by one) whose charge is at the breakdown cap.
     pub at_breakdown: usize,
     /// Electrostatic force over DMT pull-off in the pile at the end of the travel.
     pub pile_force_ratio: ForceRatio,
@@ -285,25 +285,36 @@ pub fn report(
     q: &[f64],
     m: &[f64],
     x: &[[f64; 3]],
+    body: &[usize],
     x_rear_end: f64,
     inserted_kg: f64,
     pile_force_ratio: ForceRatio,
 ) -> ElectrostaticsReport {
-    let n = q.len().min(m.len()).min(x.len());
-    let (mut all, mut abs, mut bed, mut pile) = (vec![], vec![], vec![], vec![]);
-    let mut at_breakdown = 0;
+    let n = q.len().min(m.len()).min(x.len()).min(body.len());
+    // per body: a clump's charge is the sum over its members
+    let nb = body.iter().take(n).map(|&b| b + 1).max().unwrap_or(0);
+    let (mut bq, mut bm, mut bx) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
     for i in 0..n {
-        let v = q[i] / m[i];
+        bq[body[i]] += q[i];
+        bm[body[i]] += m[i];
+        bx[body[i]] += m[i] * x[i][0];
+    }
+    let (mut all, mut abs, mut bed, mut pile) = (vec![], vec![], vec![], vec![]);
+    for k in 0..nb {
+        let v = bq[k] / bm[k];
         if !v.is_finite() {
             continue;
         }
         all.push(v);
         abs.push(v.abs());
-        if x[i][0] < x_rear_end {
+        if bx[k] / bm[k] < x_rear_end {
             bed.push(v);
         } else {
             pile.push(v);
         }
+    }
+    let mut at_breakdown = 0;
+    for i in 0..n {
         let r = world.spheres.radius.get(i).copied().unwrap_or(0.0);
         let cap = dem::laws::charge::breakdown_charge(r);
         if q[i].abs() >= cap * (1.0 - 1e-9) {

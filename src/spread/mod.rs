@@ -86,8 +86,14 @@ pub struct SpreadResult {
     pub domain: config::ResolvedDomain,
     /// Size distribution used.
     pub size_source: String,
-    /// Particles simulated.
+    /// Particles (bodies: spheres and clumps) simulated.
     pub n_particles: usize,
+    /// Spheres simulated (clump members counted one by one).
+    pub n_spheres: usize,
+    /// Bodies of an elongated shape class (target ψ_S < 0.9).
+    pub n_elongated: usize,
+    /// Shape distribution used.
+    pub shape_source: String,
     /// Time step (s).
     pub dt_s: f64,
     /// Simulated time of each phase (s).
@@ -177,6 +183,12 @@ struct Frame {
     m: Vec<f64>,
     q: Vec<f64>,
     contacts: Vec<Contact>,
+    /// Body index of each sphere (plain spheres first, then clumps).
+    body: Vec<usize>,
+    /// Number of bodies.
+    n_bodies: usize,
+    /// Some body is a clump.
+    clumps: bool,
 }
 
 impl Frame {
@@ -201,6 +213,7 @@ impl Frame {
                 });
             });
         }
+        let (body, n_bodies) = world.body_indices();
         Frame {
             time: world.time,
             x: s.x.clone(),
@@ -209,6 +222,9 @@ impl Frame {
             m: s.mass.clone(),
             q: s.charge.clone(),
             contacts,
+            clumps: n_bodies < s.len(),
+            body,
+            n_bodies,
         }
     }
 
@@ -216,6 +232,9 @@ impl Frame {
         let mut s = Snapshot::spheres(self.time, &self.x, &self.v, &self.r, &self.m);
         s.contacts = &self.contacts;
         s.periodic[1] = periodic_y;
+        if self.clumps {
+            s.bodies = Some(&self.body);
+        }
         if charges {
             s.charges = Some(&self.q);
         }
@@ -307,20 +326,7 @@ pub fn run_with(
     let p = &spec.powder;
     let q = &spec.process;
     let m = &spec.measure;
-    let mut missing = Vec::new();
-    if p.shape != "spheres" {
-        missing.push(format!(
-            "multi-sphere clumps: the engine integrates spheres only, so the '{}' shape distribution is replaced by spheres{}",
-            p.shape,
-            if spec.preset.as_deref() == Some("p-shape") { " (P-shape runs as PREP until clumps exist)" } else { "" }
-        ));
-    }
-    if p.elongated_fraction.is_some() {
-        missing.push(
-            "powder.elongated_fraction: no effect while every body is a sphere (the shape distribution is not built)"
-                .into(),
-        );
-    }
+    let missing: Vec<String> = Vec::new();
     let es_on = spec.electrostatics == Electrostatics::On;
 
     // Sizes and insertion.
@@ -330,7 +336,13 @@ pub fn run_with(
     let x_front0 = x_rear0 + q.blade_thickness_m;
     let ins_lo = [x_front0 + 1e-6, 0.0, 0.0];
     let ins_hi = [x_front0 + g.pile_length_m, g.width_m, g.pile_height_m];
-    let (pos, rad, ins_top) = powder::insert_spheres(&diam, ins_lo, ins_hi, spec.seed)?;
+    let shapes = powder::shapes(&p.shape, p.elongated_fraction)?;
+    let (ins, ins_top) = powder::insert_bodies(&diam, &shapes, ins_lo, ins_hi, spec.seed)?;
+    let n_elongated = ins
+        .bodies
+        .iter()
+        .filter(|b| shapes.elongated.get(b.template).copied().unwrap_or(false))
+        .count();
     let blade = BladeGeom {
         x_rear0,
         thickness: q.blade_thickness_m,
@@ -397,9 +409,7 @@ pub fn run_with(
         },
     );
     b.default_pair(pp);
-    for (&x, &r) in pos.iter().zip(&rad) {
-        b.sphere(particle, x, r);
-    }
+    b.insertion(particle, &ins, &shapes.templates);
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
     // Settling: the gate is closed (blade down to the plate), blade at rest.
     b.wall(Wall::blade(
@@ -436,7 +446,8 @@ pub fn run_with(
     } else {
         None
     };
-    let n = world.spheres.len();
+    let n = world.body_count();
+    let n_spheres = world.spheres.len();
     let inserted_kg: f64 = world.spheres.mass.iter().sum();
     let dt = world.dt;
 
@@ -695,9 +706,9 @@ pub fn run_with(
         .collect();
     let avalanche_deg = measure::stats::mean(&late);
 
-    // Mass balance.
-    let (mut bed, mut pile, mut lost) = (0usize, 0usize, 0usize);
-    let (mut bed_kg, mut pile_kg, mut lost_kg) = (0.0, 0.0, 0.0);
+    // Mass balance, per body (a clump by its centre of mass; lost when any member is out).
+    let nb = fin.n_bodies;
+    let (mut b_m, mut b_x, mut b_in) = (vec![0.0; nb], vec![0.0; nb], vec![true; nb]);
     for i in 0..fin.x.len() {
         let x = fin.x[i];
         let inside = x.iter().all(|c| c.is_finite())
@@ -707,19 +718,32 @@ pub fn run_with(
             && x[1] <= domain.hi[1] + 1e-9
             && x[2] >= -fin.r[i]
             && x[2] <= domain.hi[2];
-        if !inside {
+        let k = fin.body[i];
+        b_m[k] += fin.m[i];
+        b_x[k] += fin.m[i] * x[0];
+        b_in[k] &= inside;
+    }
+    let (mut bed, mut pile, mut lost) = (0usize, 0usize, 0usize);
+    let (mut bed_kg, mut pile_kg, mut lost_kg) = (0.0, 0.0, 0.0);
+    for k in 0..nb {
+        let xc = if b_m[k] > 0.0 {
+            b_x[k] / b_m[k]
+        } else {
+            f64::NAN
+        };
+        if !b_in[k] || !xc.is_finite() {
             lost += 1;
-            lost_kg += fin.m[i];
-        } else if x[0] < x_rear_end {
+            lost_kg += b_m[k];
+        } else if xc < x_rear_end {
             bed += 1;
-            bed_kg += fin.m[i];
+            bed_kg += b_m[k];
         } else {
             pile += 1;
-            pile_kg += fin.m[i];
+            pile_kg += b_m[k];
         }
     }
     let present_kg: f64 = fin.m.iter().sum();
-    let missing_n = n.saturating_sub(fin.x.len());
+    let missing_n = n.saturating_sub(nb);
     lost += missing_n;
     lost_kg += (inserted_kg - present_kg).max(0.0);
 
@@ -730,6 +754,7 @@ pub fn run_with(
             &fin.q,
             &fin.m,
             &fin.x,
+            &fin.body,
             x_rear_end,
             inserted_kg,
             pile_force_ratio.unwrap_or_default(),
@@ -759,6 +784,9 @@ pub fn run_with(
         domain: g,
         size_source,
         n_particles: n,
+        n_spheres,
+        n_elongated,
+        shape_source: shapes.description.clone(),
         dt_s: dt,
         settle_s: g.settle_time_s,
         spread_s,

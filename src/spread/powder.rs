@@ -101,6 +101,152 @@ pub fn insert_spheres(
     Ok((pos, rad, ins.region.max[2]))
 }
 
+/// The body shapes of a run: one template per shape class (volume-equivalent diameter 1 m),
+/// the number weight of each class, and whether it is elongated (target ψ_S < 0.9).
+#[derive(Debug, Clone)]
+pub struct Shapes {
+    /// Templates, scaled to each body's diameter by the insertion.
+    pub templates: Vec<ClumpTemplate>,
+    /// Number fraction of each class (sums to 1).
+    pub weights: Vec<f64>,
+    /// Elongated class (target ψ_S < 0.9).
+    pub elongated: Vec<bool>,
+    /// One line for the report.
+    pub description: String,
+}
+
+impl Shapes {
+    /// The elongated number fraction of the classes.
+    pub fn elongated_fraction(&self) -> f64 {
+        self.weights
+            .iter()
+            .zip(&self.elongated)
+            .filter(|(_, &e)| e)
+            .map(|(w, _)| w)
+            .sum()
+    }
+
+    /// The class of a uniform number `u` in [0, 1).
+    fn class_for(&self, u: f64) -> usize {
+        let mut acc = 0.0;
+        for (i, w) in self.weights.iter().enumerate() {
+            acc += w;
+            if u < acc {
+                return i;
+            }
+        }
+        self.weights.len() - 1
+    }
+}
+
+/// The shape classes of the powder preset `shape` (`ga`, `prep`: multi-sphere clumps generated
+/// by `dem::powder` from `data/powders/<shape>.toml`; `spheres`: one sphere class). With
+/// `elongated_fraction` = f, the elongated classes are re-weighted to sum to f and the others
+/// to 1 − f, each group keeping its internal proportions (a sphere class is added when the
+/// distribution has no round class and f < 1).
+pub fn shapes(shape: &str, elongated_fraction: Option<f64>) -> Result<Shapes, String> {
+    let mut sh =
+        if shape == "spheres" {
+            Shapes {
+                templates: vec![ClumpTemplate::sphere(1.0, 1.0).map_err(|e| e.to_string())?],
+                weights: vec![1.0],
+                elongated: vec![false],
+                description: "spheres".into(),
+            }
+        } else {
+            let powder = Powder::preset(shape)?;
+            let lib = powder
+                .shape_library()
+                .map_err(|e| format!("shape distribution '{shape}': {e}"))?;
+            let total: f64 = lib.classes.iter().map(|c| c.class.weight).sum();
+            if !(total > 0.0) {
+                return Err(format!(
+                    "shape distribution '{shape}': class weights sum to {total}"
+                ));
+            }
+            Shapes {
+                templates: lib.templates(),
+                weights: lib.classes.iter().map(|c| c.class.weight / total).collect(),
+                elongated: lib
+                    .classes
+                    .iter()
+                    .map(|c| c.class.target.sphericity < dem::powder::shape::ELONGATED_BELOW)
+                    .collect(),
+                description: format!(
+                "data/powders/{shape}.toml: {} classes, multi-sphere clumps of up to {} spheres",
+                lib.classes.len(),
+                lib.classes.iter().map(|c| c.template.len()).max().unwrap_or(1)
+            ),
+            }
+        };
+    if let Some(f) = elongated_fraction {
+        let f0 = sh.elongated_fraction();
+        if f > 0.0 && f0 <= 0.0 {
+            return Err(format!(
+                "powder.elongated_fraction = {f}: the shape distribution '{shape}' has no elongated class"
+            ));
+        }
+        if f < 1.0 && f0 >= 1.0 - 1e-12 {
+            sh.templates
+                .push(ClumpTemplate::sphere(1.0, 1.0).map_err(|e| e.to_string())?);
+            sh.weights.push(0.0);
+            sh.elongated.push(false);
+        }
+        let round: f64 = 1.0 - f0;
+        let n_round = sh.elongated.iter().filter(|e| !**e).count().max(1);
+        for (w, &e) in sh.weights.iter_mut().zip(&sh.elongated) {
+            if e {
+                *w *= f / f0;
+            } else if round > 1e-12 {
+                *w *= (1.0 - f) / round;
+            } else {
+                *w = (1.0 - f) / n_round as f64;
+            }
+        }
+        sh.description.push_str(&format!(
+            ", elongated fraction set to {f} (the distribution's {f0:.2})"
+        ));
+    }
+    Ok(sh)
+}
+
+/// Rain insertion of bodies (spheres or clumps) of the given volume-equivalent diameters into
+/// the box `[lo, hi]`, each body's class drawn from `shapes` (seeded); the insertion and the
+/// top of the box used (m).
+pub fn insert_bodies(
+    diameters: &[f64],
+    shapes: &Shapes,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    seed: u64,
+) -> Result<(insert::Insertion, f64), String> {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x54A9_E5);
+    let draws: Vec<BodyDraw> = diameters
+        .iter()
+        .map(|&d| {
+            let u: f64 = rng.random();
+            BodyDraw {
+                template: shapes.class_for(u),
+                diameter: d,
+            }
+        })
+        .collect();
+    let mut opts = RainOptions::new(Region { min: lo, max: hi });
+    opts.fill_fraction = 0.3;
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5EED_1A5E);
+    let ins =
+        insert::rain(&shapes.templates, &draws, &opts, &mut rng).map_err(|e| e.to_string())?;
+    if !ins.not_placed.is_empty() {
+        return Err(format!(
+            "pile insertion: {} of {} particles found no room",
+            ins.not_placed.len(),
+            diameters.len()
+        ));
+    }
+    let top = ins.region.max[2];
+    Ok((ins, top))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,6 +269,53 @@ mod tests {
             s[s.len() / 2]
         };
         assert!(med(&a) > med(&full));
+    }
+
+    #[test]
+    fn elongated_fraction_reweights_the_classes() {
+        let ga = shapes("ga", None).unwrap();
+        // data/powders/ga.toml: 0.69 elongated (paper §2.1)
+        assert!(
+            (ga.elongated_fraction() - 0.69).abs() < 1e-9,
+            "{}",
+            ga.elongated_fraction()
+        );
+        assert!((ga.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        for f in [0.0, 0.3, 1.0] {
+            let s = shapes("ga", Some(f)).unwrap();
+            assert!((s.elongated_fraction() - f).abs() < 1e-12);
+            assert!((s.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+        // proportions inside the elongated group are kept
+        let s = shapes("ga", Some(0.3)).unwrap();
+        let (i, j) = (0, 1);
+        assert!((s.weights[i] / s.weights[j] - ga.weights[i] / ga.weights[j]).abs() < 1e-12);
+        assert!(shapes("spheres", Some(0.2)).is_err());
+        assert_eq!(shapes("spheres", Some(0.0)).unwrap().weights, vec![1.0]);
+    }
+
+    #[test]
+    fn clumps_are_inserted_without_overlaps_between_bodies() {
+        let sh = shapes("ga", None).unwrap();
+        let (dia, _) = sample_diameters("prep", 200, 40e-6, 5).unwrap();
+        let (ins, top) =
+            insert_bodies(&dia, &sh, [0.0, 0.0, 0.0], [1e-3, 0.5e-3, 1e-3], 9).unwrap();
+        assert_eq!(ins.bodies.len(), 200);
+        assert!(ins.spheres.len() > 200, "GA shapes give clumps");
+        let s = &ins.spheres;
+        for a in 0..s.len() {
+            assert!(s[a].centre[2] + s[a].radius <= top + 1e-12);
+            for b in 0..a {
+                if s[a].body == s[b].body {
+                    continue;
+                }
+                let d: f64 = (0..3)
+                    .map(|k| (s[a].centre[k] - s[b].centre[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(d >= s[a].radius + s[b].radius - 1e-12);
+            }
+        }
     }
 
     #[test]

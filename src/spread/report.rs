@@ -86,6 +86,12 @@ pub fn summary(r: &SpreadResult) -> Value {
             "definition": "bed: centre behind the blade's rear face; pile: at or ahead of it; lost: outside the domain, non-finite or missing",
         },
     });
+    o["n_spheres"] = json!(r.n_spheres);
+    o["elongated_fraction"] = json!(if r.n_particles > 0 {
+        r.n_elongated as f64 / r.n_particles as f64
+    } else {
+        0.0
+    });
     o["definitions"] = json!({
             "packing_density_pct": "eq 3: bed mass above the window / (L W H rho_t) x 100, exact sphere-window volumes, H = gap",
             "packing_window_x_mm": [r.window_x_m[0] * 1e3, r.window_x_m[1] * 1e3],
@@ -128,6 +134,7 @@ pub fn summary(r: &SpreadResult) -> Value {
             "pile_box_mm": [g.pile_length_m * 1e3, g.width_m * 1e3, g.pile_height_m * 1e3],
             "min_diameter_um": g.min_diameter_m * 1e6,
             "size_distribution": r.size_source,
+            "shape_distribution": r.shape_source,
             "youngs_modulus_physical_Pa": s.powder.youngs_modulus_pa,
             "youngs_modulus_simulated_Pa": g.sim_youngs_modulus_pa,
             "dt_s": r.dt_s,

@@ -106,10 +106,7 @@ fn diagnose_section(
             diagnose(s, c, &DiagnoseOptions::default()).map_err(|e| format!("{}: {e}", s.label))?;
         let effects: Vec<&str> = dg.steps.iter().map(|st| st.effect.name()).collect();
         let ox = |r: &impedance::FitResult| {
-            (
-                r.value("R1").unwrap_or(f64::NAN),
-                r.value("R1").unwrap_or(f64::NAN) * r.value("C1").unwrap_or(f64::NAN),
-            )
+            impedance::diagnose::oxide(r).map_or((f64::NAN, f64::NAN), |x| (x.r_ohm, x.tau_s))
         };
         let (r0, t0) = ox(&dg.base);
         let (r1, t1) = ox(&dg.final_fit);

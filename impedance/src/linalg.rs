@@ -9,7 +9,8 @@ pub fn cholesky(a: &mut [f64], n: usize) -> bool {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        // NaN fails both tests
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
@@ -47,7 +48,7 @@ pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 /// conditioning; `None` when it is singular.
 pub fn spd_inverse(a: &[f64], n: usize) -> Option<Vec<f64>> {
     let d: Vec<f64> = (0..n).map(|i| a[i * n + i]).collect();
-    if d.iter().any(|v| !(*v > 0.0)) {
+    if d.iter().any(|v| v.is_nan() || *v <= 0.0) {
         return None;
     }
     let s: Vec<f64> = d.iter().map(|v| 1.0 / v.sqrt()).collect();

@@ -216,8 +216,8 @@ fn check_oracle(circuit: &str, start: &[f64], want: &[f64]) {
         chi(&r.values),
         chi(want)
     );
-    for i in 0..want.len() {
-        let (g, w) = (r.values[i], want[i]);
+    for (i, &w) in want.iter().enumerate() {
+        let g = r.values[i];
         let ok = (g / w - 1.0).abs() < 0.02 || (g - w).abs() < 0.5 * r.stderr[i];
         assert!(
             ok,

@@ -711,12 +711,8 @@ mod tests {
                 },
             )
             .unwrap();
-            for k in 0..3 {
-                assert!(
-                    (r.values[k] / truth[k] - 1.0).abs() < 1e-7,
-                    "{w:?} {k}: {}",
-                    r.values[k]
-                );
+            for (k, (v, t)) in r.values.iter().zip(&truth).enumerate() {
+                assert!((v / t - 1.0).abs() < 1e-7, "{w:?} {k}: {v}");
             }
             assert!(r.converged);
         }

@@ -4,8 +4,11 @@
 
 use super::{cells, columns, rows, LineError, Row};
 
+/// The rows of one cycle (None: the file has no cycle column).
+type Cycle = (Option<usize>, Vec<Row>);
+
 /// Parses an EC-Lab export; returns (cycle, rows) per cycle.
-pub(crate) fn parse(lines: &[&str]) -> Result<Vec<(Option<usize>, Vec<Row>)>, LineError> {
+pub(crate) fn parse(lines: &[&str]) -> Result<Vec<Cycle>, LineError> {
     let h = lines
         .iter()
         .position(|l| l.trim_start().to_ascii_lowercase().starts_with("freq/hz"))

@@ -1,20 +1,30 @@
 #!/usr/bin/env bash
 # Cost of the charge and field stages relative to the contact-only step, on the peer bed of
 # ../shared/bench/dem-peer/ (10,000 polydisperse SS304 spheres, bench/dem/peer_10k.toml), one
-# thread. Cases: contact only; + charge stage (GA condenser/resistivity, grounded floor);
-# + charge + field (5 D_max cutoff) with the field recomputed every 1, 10 and 50 steps.
-# Every particle starts at a random-sign 1e-5 C/kg. Printed per case: particle-steps/s and the
-# step cost relative to contact-only; last line field_cost_ratio_k10=X.
+# thread. Every particle starts at a random-sign 1e-5 C/kg; GA resistivity, grounded floor.
+# Cases (5 D_max cutoff):
+#   contact_only        no charge, no field
+#   charge              + charge stage
+#   charge_field        + charge + field at their defaults (the goal: under 1.5x contact_only)
+#   charge_field_k1     + charge + field (multipole) recomputed every step
+#   charge_direct_k1    + charge + field, direct sum, every step (the reference method)
+#   charge_direct_k50   + charge + field, direct sum, held 50 steps (the previous default)
+# Printed per case: particle-steps/s, the step cost relative to contact_only (cost_x), the same
+# without the charge stage's timer (cost_x_no_charge: contact + field alone), and the stage
+# timers (s) of `dem run --json`. Last lines: default_cost_ratio=X (charge_field / contact_only)
+# and default_field_cost_ratio=Y (charge_field without its charge timer / contact_only).
 #
-# usage: bench/dem_field.sh          (STEPS=300 to change)
+# usage: bench/dem_field.sh          (STEPS=300 to change; BIN=... to skip the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 OUT="$ROOT/bench/out/dem_field"
 STEPS=${STEPS:-300}
 mkdir -p "$OUT"
-cargo build --release -p tribospread >&2
-BIN="$ROOT/target/release/tribospread"
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -p tribospread >&2
+  BIN="$ROOT/target/release/tribospread"
+fi
 
 base() {
   sed -e "s|file = \"../../../shared|file = \"$ROOT/../shared|" -e "s|^steps = .*|steps = $STEPS|" \
@@ -26,20 +36,28 @@ dc_resistivity_ohm_m = 5710.5
 initial_q_per_m = 1e-5
 initial_bipolar = true
 '
-field() { printf '\n[field]\ncutoff_diameters = 5.0\nupdate_every = %s\n' "$1"; }
-
-base > "$OUT/contact.toml"
+field() { printf '\n[field]\ncutoff_diameters = 5.0\n%s\n' "$1"; }
+base > "$OUT/contact_only.toml"
 { base; echo "$charge"; } > "$OUT/charge.toml"
-for k in 1 10 50; do { base; echo "$charge"; field "$k"; } > "$OUT/field_k$k.toml"; done
+{ base; echo "$charge"; field ""; } > "$OUT/charge_field.toml"
+{ base; echo "$charge"; field "update_every = 1"; } > "$OUT/charge_field_k1.toml"
+{ base; echo "$charge"; field $'update_every = 1\nmethod = "direct"'; } > "$OUT/charge_direct_k1.toml"
+{ base; echo "$charge"; field $'update_every = 50\nmethod = "direct"'; } > "$OUT/charge_direct_k50.toml"
 
-rate() { "$BIN" dem run "$1" --threads 1 --json --out "$OUT/run" | python3 -c 'import json,sys; print(json.load(sys.stdin)["particle_steps_per_s"])'; }
-ref=$(rate "$OUT/contact.toml")
-printf '%-16s %14s %10s\n' case particle_steps_s cost_x
-printf '%-16s %14.4g %10.3f\n' contact_only "$ref" 1
-for c in charge field_k1 field_k10 field_k50; do
-  r=$(rate "$OUT/$c.toml")
+run() { "$BIN" dem run "$1" --threads 1 --json --out "$OUT/run"; }
+summ='import json,sys
+d=json.load(sys.stdin); t=d["stage_time_s"]
+print(d["particle_steps_per_s"], d["wall_time_s"], t["contact"], t["neighbor"], t["integrate"], t["field"], t["charge"])'
+read -r ref w0 c0 n0 i0 f0 q0 < <(run "$OUT/contact_only.toml" | python3 -c "$summ")
+fmt='%-18s %14s %7s %8s %9s %9s %9s %9s %9s\n'
+printf "$fmt" case particle_steps_s cost_x cost_x_nc contact_s neigh_s integr_s field_s charge_s
+printf '%-18s %14.4g %7.3f %8.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n' contact_only "$ref" 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
+for c in charge charge_field charge_field_k1 charge_direct_k1 charge_direct_k50; do
+  read -r r w cc nn ii ff qq < <(run "$OUT/$c.toml" | python3 -c "$summ")
   x=$(python3 -c "print($ref/$r)")
-  printf '%-16s %14.4g %10.3f\n' "$c" "$r" "$x"
-  [ "$c" = field_k10 ] && k10=$x
+  y=$(python3 -c "print(($w-$qq)/$w0)")
+  printf '%-18s %14.4g %7.3f %8.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n' "$c" "$r" "$x" "$y" "$cc" "$nn" "$ii" "$ff" "$qq"
+  if [ "$c" = charge_field ]; then dflt=$x; dflt_nc=$y; fi
 done
-echo "field_cost_ratio_k10=$k10"
+echo "default_cost_ratio=$dflt"
+echo "default_field_cost_ratio=$dflt_nc"

@@ -34,9 +34,8 @@
 //! per-particle history (net charge gained by contact charging, contacts begun) appears in the
 //! VTK frames as `charge_transferred_C` and `charge_contacts`.
 
-use crate::contact::hertz::hertz_normal_force;
 use crate::laws::charge::{
-    clamp_to_breakdown, hertz_contact_area, hertz_contact_duration, hertz_impact_max_area,
+    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area,
     relax_to, self_capacitance, CondenserModel, Conductor, RelaxScratch, Sink,
 };
 use crate::vec3::{dot, sub};
@@ -122,6 +121,8 @@ pub struct ContactCharge {
     pub t_sim: f64,
     /// t_c,phys / t_c,sim (1 for a contact that began at rest).
     pub time_scale: f64,
+    /// Peak area of the physical Hertz impact at v0, π R* δ_max(v0, E*_phys), m² (0 at rest).
+    pub impact_area: f64,
 }
 
 /// The charge stage of a world: model, per-contact state, per-particle history, totals.
@@ -145,6 +146,8 @@ pub struct ChargeStage {
     pub transferred_c: Vec<f64>,
     /// Contacts begun, per particle.
     pub contacts: Vec<u32>,
+    /// Charge that left each particle through grounded walls, C.
+    pub grounded_c: Vec<f64>,
     /// Charge that left through grounded walls, C.
     pub to_ground_c: f64,
     /// Charge handed to walls by contact charging (−Σ of what particles gained from walls), C.
@@ -153,6 +156,10 @@ pub struct ChargeStage {
     pub to_gas_c: f64,
     /// Relaxation iterations of the last step.
     pub last_iterations: usize,
+    /// Relaxation iterations of all steps.
+    pub iterations: u64,
+    /// Relaxation solves (steps with conducting contacts and charge to move).
+    pub solves: u64,
     /// Wall-clock time in this stage, s (not part of the state).
     #[serde(skip)]
     pub time_s: f64,
@@ -197,10 +204,13 @@ impl ChargeStage {
             ids: world.spheres.id.clone(),
             transferred_c: vec![0.0; n],
             contacts: vec![0; n],
+            grounded_c: vec![0.0; n],
             to_ground_c: 0.0,
             to_walls_c: 0.0,
             to_gas_c: 0.0,
             last_iterations: 0,
+            iterations: 0,
+            solves: 0,
             time_s: 0.0,
             scratch: Scratch::default(),
         })
@@ -219,11 +229,13 @@ impl ChargeStage {
                 .map(|(k, &id)| (id, k))
                 .collect();
             let mut tr = vec![0.0; n];
+            let mut gr = vec![0.0; n];
             let mut ct = vec![0; n];
             let mut ws = vec![ContactCharge::default(); n * nw];
             for (i, id) in s.id.iter().enumerate() {
                 if let Some(&o) = old.get(id) {
                     tr[i] = self.transferred_c.get(o).copied().unwrap_or(0.0);
+                    gr[i] = self.grounded_c.get(o).copied().unwrap_or(0.0);
                     ct[i] = self.contacts.get(o).copied().unwrap_or(0);
                     if (o + 1) * nw <= self.walls.len() {
                         ws[i * nw..(i + 1) * nw].copy_from_slice(&self.walls[o * nw..(o + 1) * nw]);
@@ -231,6 +243,7 @@ impl ChargeStage {
                 }
             }
             self.transferred_c = tr;
+            self.grounded_c = gr;
             self.contacts = ct;
             self.walls = ws;
             self.ids.clone_from(&s.id);
@@ -272,9 +285,22 @@ impl ChargeStage {
         let coeffs: Vec<_> = (0..nm * nm)
             .map(|k| *world.coeffs((k / nm) as u16, (k % nm) as u16))
             .collect();
-        let model = self.model.clone();
+        // A_load = π (3 F R*/(4 E*_phys))^(2/3) with F = 4/3 E*_sim √R* δ^(3/2) is
+        // π (E*_sim/E*_phys)^(2/3) R* δ: one factor per material pair, no root per contact
+        let load_area: Vec<f64> = coeffs
+            .iter()
+            .map(|c| std::f64::consts::PI * (c.e_star / c.e_star_physical).powf(2.0 / 3.0))
+            .collect();
+        let model = ModelConsts {
+            condenser: self.model.condenser,
+            particle_contact_potential_v: self.model.particle_contact_potential_v,
+            charging: self.model.charging,
+            impact_time_physical: self.model.impact_time_physical,
+            tolerance: self.model.tolerance,
+            breakdown: self.model.breakdown,
+        };
         let cond = model.condenser;
-        let g_per = model.conductance_per_reff_s_per_m;
+        let g_per = self.model.conductance_per_reff_s_per_m;
         let n = world.spheres.len();
         let sc = &mut self.scratch;
         sc.edges.clear();
@@ -291,17 +317,19 @@ impl ChargeStage {
                 let j = nl.j[k] as usize;
                 let mut d = sub(s.x[i], s.x[j]);
                 domain.min_image(&mut d);
-                let r = dot(d, d).sqrt();
                 let (ri, rj) = (s.radius[i], s.radius[j]);
-                let delta = ri + rj - r;
+                let r2 = dot(d, d);
                 let st = &mut self.pairs[k];
-                if delta <= 0.0 || r == 0.0 {
+                if r2 >= (ri + rj) * (ri + rj) || r2 == 0.0 {
                     st.active = false;
                     continue;
                 }
+                let r = r2.sqrt();
+                let delta = ri + rj - r;
                 let nrm = [d[0] / r, d[1] / r, d[2] / r];
                 let (mi, mj) = (s.material[i] as usize, s.material[j] as usize);
                 let c = &coeffs[mi * nm + mj];
+                let area_factor = load_area[mi * nm + mj];
                 let r_eff = ri * rj / (ri + rj);
                 let m_eff = s.mass[i] * s.mass[j] / (s.mass[i] + s.mass[j]);
                 if !st.active {
@@ -311,7 +339,7 @@ impl ChargeStage {
                     self.contacts[i] += 1;
                     self.contacts[j] += 1;
                 }
-                let area = contact_area(st, delta, r_eff, m_eff, c.e_star, c.e_star_physical);
+                let area = contact_area(st, delta, r_eff, area_factor);
                 let vc = if mi == mj {
                     0.0
                 } else if mi < mj {
@@ -357,14 +385,15 @@ impl ChargeStage {
                     st.active = false;
                     continue;
                 }
-                let c = &coeffs[s.material[i] as usize * nm + wall.material as usize];
+                let ck = s.material[i] as usize * nm + wall.material as usize;
+                let c = &coeffs[ck];
                 let (r_eff, m_eff) = (s.radius[i], s.mass[i]);
                 if !st.active {
                     let vn = -dot(sub(s.v[i], wc.velocity), wc.n);
                     *st = begin(vn, m_eff, r_eff, c.e_star, c.e_star_physical);
                     self.contacts[i] += 1;
                 }
-                let area = contact_area(st, wc.delta, r_eff, m_eff, c.e_star, c.e_star_physical);
+                let area = contact_area(st, wc.delta, r_eff, load_area[ck]);
                 let dv = s.charge[i] / sc.cap[i];
                 let (dq, max_area) = cond.incremental_transfer(area, st.max_area, dv);
                 let dq = if model.charging { dq } else { 0.0 };
@@ -397,6 +426,13 @@ impl ChargeStage {
             .map_err(|e| format!("charge relaxation at step {}: {e}", world.step))?;
             self.to_ground_c += rep.to_ground_c;
             self.last_iterations = rep.iterations;
+            self.iterations += rep.iterations as u64;
+            if rep.iterations > 0 {
+                self.solves += 1;
+            }
+            for (g, &f) in sc.sinks.iter().zip(sc.relax.sink_flows()) {
+                self.grounded_c[g.i] += f;
+            }
         } else {
             self.last_iterations = 0;
         }
@@ -430,6 +466,11 @@ fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64) -> ContactCha
     } else {
         (f64::INFINITY, 1.0)
     };
+    let impact_area = if v0 > 0.0 {
+        hertz_impact_max_area(m_eff, r_eff, e_phys, v0)
+    } else {
+        0.0
+    };
     ContactCharge {
         active: true,
         v0,
@@ -437,28 +478,29 @@ fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64) -> ContactCha
         age: 0.0,
         t_sim,
         time_scale,
+        impact_area,
     }
 }
 
+/// The constants of the model a charge step reads (copied once per step).
+#[derive(Clone, Copy)]
+struct ModelConsts {
+    condenser: CondenserModel,
+    particle_contact_potential_v: f64,
+    charging: bool,
+    impact_time_physical: bool,
+    tolerance: f64,
+    breakdown: bool,
+}
+
 /// Contact area with the physical modulus: the larger of the load-controlled area of the
-/// simulated contact's elastic force and the peak area of a physical impact at v0, m².
+/// simulated contact's elastic force, π (E*_sim/E*_phys)^(2/3) R* δ (= `area_factor` R* δ,
+/// equal to [`crate::laws::charge::hertz_contact_area`] of
+/// [`crate::contact::hertz::hertz_normal_force`]), and the peak area of a physical
+/// impact at v0 (computed at first touch), m².
 #[inline]
-fn contact_area(
-    st: &ContactCharge,
-    delta: f64,
-    r_eff: f64,
-    m_eff: f64,
-    e_sim: f64,
-    e_phys: f64,
-) -> f64 {
-    let f_el = hertz_normal_force(e_sim, r_eff, delta);
-    let a_load = hertz_contact_area(f_el, r_eff, e_phys);
-    let a_imp = if st.v0 > 0.0 {
-        hertz_impact_max_area(m_eff, r_eff, e_phys, st.v0)
-    } else {
-        0.0
-    };
-    a_load.max(a_imp)
+fn contact_area(st: &ContactCharge, delta: f64, r_eff: f64, area_factor: f64) -> f64 {
+    (area_factor * r_eff * delta).max(st.impact_area)
 }
 
 /// The conductance factor of a contact at its present age.
@@ -653,5 +695,25 @@ impl World {
         self.field = Some(crate::field::FieldStage::new(spec, self)?);
         self.forces_valid = false;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::hertz::hertz_normal_force;
+    use crate::laws::charge::hertz_contact_area;
+
+    /// The per-pair area factor equals the load-controlled area of the Hertz force.
+    #[test]
+    fn load_area_factor_equals_hertz_area_of_the_elastic_force() {
+        let (e_sim, e_phys, r): (f64, f64, f64) = (1.1e8, 1.05e11, 23e-6);
+        let st = ContactCharge::default();
+        let f = std::f64::consts::PI * (e_sim / e_phys).powf(2.0 / 3.0);
+        for &delta in &[1e-9, 3e-8, 2e-7] {
+            let a = contact_area(&st, delta, r, f);
+            let b = hertz_contact_area(hertz_normal_force(e_sim, r, delta), r, e_phys);
+            assert!(((a - b) / b).abs() < 1e-12, "{a} vs {b}");
+        }
     }
 }

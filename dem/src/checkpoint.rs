@@ -1,14 +1,18 @@
 //! Checkpoint and restart: the whole [`World`] serialised with serde + postcard, behind a short
 //! header (magic, format version). A run resumed from a checkpoint continues bit-identically,
 //! because the checkpoint holds every piece of state the step reads — positions, velocities,
-//! forces of the last step, the neighbour list in its order and every contact history.
+//! forces of the last step, the neighbour list in its order and every contact history, and,
+//! since format version 2, the charge stage (model, per-contact and per-particle charge
+//! history, totals) and the field stage (settings, the held field and its age).
 
 use crate::world::World;
 use std::io::{Read, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"TRIBODEM";
-const VERSION: u32 = 1;
+/// Format version: 2 since the charge and field stages are part of the state (charges, their
+/// per-contact and per-particle history, the held field).
+const VERSION: u32 = 2;
 
 /// Encodes a world into bytes.
 pub fn to_bytes(world: &World) -> Result<Vec<u8>, String> {
@@ -27,9 +31,15 @@ pub fn from_bytes(bytes: &[u8]) -> Result<World, String> {
     }
     let v = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
     if v != VERSION {
-        return Err(format!(
-            "checkpoint format version {v}, this build reads version {VERSION}"
-        ));
+        return Err(if v < VERSION {
+            format!(
+                "checkpoint format version {v} is older than this build's version {VERSION} (since version 2 the charge and field stages are saved); rerun the scenario from the start"
+            )
+        } else {
+            format!(
+                "checkpoint format version {v} is newer than this build's version {VERSION}; use the build that wrote it"
+            )
+        });
     }
     let mut w: World =
         postcard::from_bytes(&bytes[12..]).map_err(|e| format!("corrupt checkpoint: {e}"))?;
@@ -55,4 +65,20 @@ pub fn load(path: &Path) -> Result<World, String> {
     f.read_to_end(&mut bytes)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_old_or_foreign_checkpoint_is_refused_with_its_version() {
+        let mut b = MAGIC.to_vec();
+        b.extend_from_slice(&1u32.to_le_bytes());
+        b.extend_from_slice(&[0u8; 16]);
+        let e = from_bytes(&b).unwrap_err();
+        assert!(e.contains("version 1 is older") && e.contains("version 2"), "{e}");
+        let e = from_bytes(b"NOTADEMFILE!").unwrap_err();
+        assert!(e.contains("bad header"), "{e}");
+    }
 }

@@ -33,6 +33,8 @@
 //! Not modelled: images in the blade (only one grounded plane holds images), dielectric
 //! polarisation of the glass walls, the far field beyond r_c.
 
+mod multipole;
+
 use crate::laws::electrostatic::FengHays;
 use crate::laws::{COULOMB_K, EPSILON_0};
 use crate::neighbor::Domain;
@@ -57,6 +59,25 @@ pub struct FieldSpec {
     pub feng_hays: FengHays,
     /// A particle within this surface gap of the image plane counts as touching it, m (default 0).
     pub contact_gap_m: f64,
+    /// How the field of the other charges is summed (default `"multipole"`).
+    pub method: FieldMethod,
+    /// Multipole cells per cutoff length (default 3: cells of width r_c/3).
+    pub cells_per_cutoff: f64,
+    /// Opening ratio θ of the multipole method: a far cell whose half-diagonal exceeds θ times
+    /// its distance from the target is summed source by source (default 0.4).
+    pub opening_ratio: f64,
+}
+
+/// How [`FieldStage`] sums the field of the other charges within the cutoff.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldMethod {
+    /// Exact sums over the 27 neighbouring cells, quadrupole expansions of the cells beyond
+    /// (module [`multipole`]); the cutoff of a far cell applies to its centre.
+    #[default]
+    Multipole,
+    /// Every source within the cutoff, one by one (the reference).
+    Direct,
 }
 
 impl Default for FieldSpec {
@@ -67,6 +88,9 @@ impl Default for FieldSpec {
             image_plane: None,
             feng_hays: FengHays::conducting_core(),
             contact_gap_m: 0.0,
+            method: FieldMethod::Multipole,
+            cells_per_cutoff: 3.0,
+            opening_ratio: 0.4,
         }
     }
 }
@@ -87,6 +111,21 @@ impl FieldSpec {
             return Err(format!(
                 "field.contact_gap_m must be >= 0 m, got {}",
                 self.contact_gap_m
+            ));
+        }
+        if !(self.cells_per_cutoff.is_finite()
+            && self.cells_per_cutoff >= 1.0
+            && self.cells_per_cutoff <= 16.0)
+        {
+            return Err(format!(
+                "field.cells_per_cutoff must be in [1, 16], got {}",
+                self.cells_per_cutoff
+            ));
+        }
+        if !(self.opening_ratio.is_finite() && self.opening_ratio > 0.0) {
+            return Err(format!(
+                "field.opening_ratio must be > 0, got {}",
+                self.opening_ratio
             ));
         }
         let f = self.feng_hays;
@@ -119,6 +158,8 @@ pub struct FieldStage {
     pub time_s: f64,
     #[serde(skip)]
     cells: Cells,
+    #[serde(skip)]
+    grid: multipole::MultipoleGrid,
 }
 
 /// Sources binned by cell, SoA.
@@ -199,7 +240,14 @@ impl FieldStage {
             updates: 0,
             time_s: 0.0,
             cells: Cells::default(),
+            grid: multipole::MultipoleGrid::default(),
         })
+    }
+
+    /// Work of the last multipole evaluation: (near-field source visits, far-field cell
+    /// expansions evaluated), summed over all targets (0, 0 for the direct method).
+    pub fn last_work(&self) -> (u64, u64) {
+        (self.grid.near_evals, self.grid.far_evals)
     }
 
     /// Adds the electrostatic forces of the current state to `world.spheres.force`.
@@ -262,6 +310,27 @@ impl FieldStage {
     fn update(&mut self, world: &World) {
         let s = &world.spheres;
         let n = s.len();
+        if self.spec.method == FieldMethod::Multipole {
+            self.grid.build(
+                &world.domain,
+                &s.x,
+                &s.charge,
+                self.cutoff_m,
+                self.spec.cells_per_cutoff,
+                self.plane,
+            );
+            self.grid.fields(
+                self.cutoff_m,
+                self.spec.opening_ratio,
+                self.plane,
+                n,
+                &mut self.e_others,
+            );
+            self.ids.clone_from(&s.id);
+            self.last_update = world.step;
+            self.updates += 1;
+            return;
+        }
         self.bin(&world.domain, &s.x, &s.charge);
         self.e_others.resize(n, [0.0; 3]);
         let c = &self.cells;

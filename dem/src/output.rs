@@ -69,6 +69,12 @@ pub fn write_vtp(world: &World, path: &Path) -> Result<(), String> {
             "charge_contacts",
             IOBuffer::I64(c.contacts.iter().map(|&k| k as i64).collect()),
         ));
+        if c.grounded_c.len() == n {
+            point.push(scalar_attr(
+                "charge_to_ground_C",
+                IOBuffer::F64(c.grounded_c.clone()),
+            ));
+        }
     }
     let verts = VertexNumbers::XML {
         connectivity: (0..n as u64).collect(),

@@ -5,7 +5,7 @@
 
 use dem::charge::{set_initial_charge, ChargeModel};
 use dem::contact::vdw::Vdw;
-use dem::field::FieldSpec;
+use dem::field::{FieldMethod, FieldSpec};
 use dem::laws::charge::{hertz_impact_max_area, self_capacitance, CondenserModel};
 use dem::laws::electrostatic::forces_with_floor_images;
 use dem::laws::vdw::VanDerWaals;
@@ -461,6 +461,7 @@ fn field_stage_equals_the_direct_sum_with_the_same_cutoff() {
         w.enable_field(FieldSpec {
             cutoff_diameters: cut_d,
             update_every: 1,
+            method: FieldMethod::Direct,
             ..FieldSpec::default()
         })
         .unwrap();

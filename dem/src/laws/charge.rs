@@ -205,6 +205,15 @@ pub struct RelaxScratch {
     p: Vec<f64>,
     ap: Vec<f64>,
     diag: Vec<f64>,
+    sink_flow: Vec<f64>,
+}
+
+impl RelaxScratch {
+    /// Charge that left through each sink (in the order of the `sinks` slice) in the last
+    /// step, C (empty when the step moved nothing).
+    pub fn sink_flows(&self) -> &[f64] {
+        &self.sink_flow
+    }
 }
 
 /// What one relaxation step did.
@@ -355,6 +364,7 @@ pub fn relax_to(
         }
         s.diag[g.i] += dt * g.conductance_s;
     }
+    s.sink_flow.clear();
     let qnorm = norm(q);
     if qnorm == 0.0 || dt == 0.0 || (edges.is_empty() && sinks.is_empty()) {
         return Ok(RelaxReport {
@@ -420,6 +430,7 @@ pub fn relax_to(
         let flow = dt * g.conductance_s * s.v[g.i];
         q[g.i] -= flow;
         to_ground += flow;
+        s.sink_flow.push(flow);
     }
     Ok(RelaxReport {
         iterations: it,

@@ -1,0 +1,707 @@
+//! Cell multipoles for the far part of the field sum (the default `method = "multipole"` of
+//! [`super::FieldStage`]).
+//!
+//! Charges (sources) and all particles (targets) are binned in one grid of cells of width
+//! w ≈ r_c / `cells_per_cutoff` (3 by default). For a target in cell T:
+//! - **near field**: every source in the 27 cells around T (Chebyshev cell distance ≤ 1) is
+//!   summed exactly, with its image, if its centre lies within r_c (minimum image on periodic
+//!   axes) — the same terms as the direct sum;
+//! - **far field**: every other cell S within the stencil whose geometric centre c_S lies within
+//!   r_c of the target contributes the field of its multipole expansion about c_S to
+//!   quadrupole order, and so does its mirror image in the grounded plane:
+//!
+//! ```text
+//! q = Σ q_j,  p = Σ q_j d_j,  Q = Σ q_j (3 d_j d_jᵀ − |d_j|² I),   d_j = x_j − c_S
+//! E(R) = k [ q R/r³ + 3 (p·R) R/r⁵ − p/r³ + (5/2)(RᵀQR) R/r⁷ − Q R/r⁵ ],   R = x − c_S
+//! image (plane through p0, normal n, M = I − 2 n nᵀ):  c' = c_S − 2((c_S − p0)·n) n,
+//!   q' = −q,  p' = −M p,  Q' = −M Q M
+//! ```
+//!
+//! (the Cartesian multipole expansion of the Coulomb potential, e.g. Jackson, *Classical
+//! Electrodynamics*, 3rd ed., §4.1; the image of a multipole in a grounded plane follows from
+//! the image of each charge). A far cell is at least 1.5 w from any target of T, its sources at
+//! most √3/2 w from c_S, so the truncation error of a single source is bounded by about
+//! (0.58)³ of its field and is far smaller for typical arrangements (measured in
+//! dem/tests/field_multipole.rs and docs/charge-in-dem.md). The cutoff of a far cell is applied
+//! to its centre, so sources within a cell width of r_c are kept or dropped with their cell:
+//! the difference from the exact per-source cutoff is measured with the expansion error.
+//!
+//! Every target sums its cells in a fixed stencil order and each cell's sources in their
+//! binned order, so the result does not depend on the number of threads.
+
+use crate::laws::COULOMB_K;
+use crate::neighbor::Domain;
+use crate::vec3::{dot, sub, Vec3};
+use rayon::prelude::*;
+
+/// Monopole, dipole and traceless quadrupole of one cell about its centre `c`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Multipole {
+    c: Vec3,
+    q: f64,
+    p: Vec3,
+    /// xx, yy, zz, xy, xz, yz
+    quad: [f64; 6],
+}
+
+impl Multipole {
+    /// Field at separation `r` = x − c, V/m.
+    #[inline(always)]
+    fn field(&self, r: Vec3) -> Vec3 {
+        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        let ir = 1.0 / r2.sqrt();
+        let ir2 = ir * ir;
+        let ir3 = ir * ir2;
+        let ir5 = ir3 * ir2;
+        let ir7 = ir5 * ir2;
+        let p = self.p;
+        let m = &self.quad;
+        let pr = p[0] * r[0] + p[1] * r[1] + p[2] * r[2];
+        let qr = [
+            m[0] * r[0] + m[3] * r[1] + m[4] * r[2],
+            m[3] * r[0] + m[1] * r[1] + m[5] * r[2],
+            m[4] * r[0] + m[5] * r[1] + m[2] * r[2],
+        ];
+        let rqr = r[0] * qr[0] + r[1] * qr[1] + r[2] * qr[2];
+        let radial = self.q * ir3 + 3.0 * pr * ir5 + 2.5 * rqr * ir7;
+        [
+            COULOMB_K * (radial * r[0] - p[0] * ir3 - qr[0] * ir5),
+            COULOMB_K * (radial * r[1] - p[1] * ir3 - qr[1] * ir5),
+            COULOMB_K * (radial * r[2] - p[2] * ir3 - qr[2] * ir5),
+        ]
+    }
+
+    /// The multipole of the images of this cell's charges in the plane (p0, n).
+    fn mirrored(&self, p0: Vec3, n: Vec3) -> Multipole {
+        let hc = dot(sub(self.c, p0), n);
+        let c = [
+            self.c[0] - 2.0 * hc * n[0],
+            self.c[1] - 2.0 * hc * n[1],
+            self.c[2] - 2.0 * hc * n[2],
+        ];
+        let mut mm = [[0.0; 3]; 3];
+        for (a, row) in mm.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                *v = if a == b { 1.0 } else { 0.0 } - 2.0 * n[a] * n[b];
+            }
+        }
+        let pn = dot(self.p, n);
+        let p = [
+            -(self.p[0] - 2.0 * pn * n[0]),
+            -(self.p[1] - 2.0 * pn * n[1]),
+            -(self.p[2] - 2.0 * pn * n[2]),
+        ];
+        let m = &self.quad;
+        let qf = [[m[0], m[3], m[4]], [m[3], m[1], m[5]], [m[4], m[5], m[2]]];
+        // −M Q M
+        let mut out = [[0.0; 3]; 3];
+        for (a, row) in out.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for (k, mk) in mm[a].iter().enumerate() {
+                    for l in 0..3 {
+                        s += mk * qf[k][l] * mm[l][b];
+                    }
+                }
+                *v = -s;
+            }
+        }
+        Multipole {
+            c,
+            q: -self.q,
+            p,
+            quad: [
+                out[0][0], out[1][1], out[2][2], out[0][1], out[0][2], out[1][2],
+            ],
+        }
+    }
+}
+
+/// A neighbouring cell of a stencil: its index and the shift that brings it next to the target.
+#[derive(Debug, Clone, Copy)]
+struct Neighbour {
+    cell: u32,
+    shift: Vec3,
+}
+
+/// Sources, targets and multipoles binned by cell (rebuilt at every field evaluation).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MultipoleGrid {
+    dims: [usize; 3],
+    origin: Vec3,
+    width: Vec3,
+    /// Periodic length per axis (0 = not periodic).
+    period: Vec3,
+    reach: [i64; 3],
+    src_start: Vec<u32>,
+    sx: Vec<f64>,
+    sy: Vec<f64>,
+    sz: Vec<f64>,
+    sq: Vec<f64>,
+    sh: Vec<f64>,
+    sidx: Vec<u32>,
+    tgt_start: Vec<u32>,
+    tidx: Vec<u32>,
+    tx: Vec<Vec3>,
+    mp: Vec<Multipole>,
+    mpi: Vec<Multipole>,
+    /// Far-field cell evaluations and near-field pair evaluations of the last update.
+    pub far_evals: u64,
+    pub near_evals: u64,
+}
+
+impl MultipoleGrid {
+    #[inline]
+    fn coord(&self, p: &Vec3, k: usize) -> usize {
+        let c = ((p[k] - self.origin[k]) / self.width[k]).floor();
+        if c < 0.0 {
+            0
+        } else {
+            (c as usize).min(self.dims[k] - 1)
+        }
+    }
+
+    #[inline]
+    fn cell_of(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// Bins the particles and computes the cell multipoles. `plane`: the image plane.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn build(
+        &mut self,
+        domain: &Domain,
+        x: &[Vec3],
+        q: &[f64],
+        cutoff: f64,
+        cells_per_cutoff: f64,
+        plane: Option<(Vec3, Vec3)>,
+    ) {
+        let n = x.len();
+        // wrapped copies of the positions (periodic axes)
+        let xw: Vec<Vec3> = x
+            .iter()
+            .map(|p| {
+                let mut p = *p;
+                for k in 0..3 {
+                    if domain.periodic[k] {
+                        let l = domain.length(k);
+                        let t = ((p[k] - domain.lo[k]) / l).floor();
+                        p[k] -= t * l;
+                        if p[k] >= domain.hi[k] {
+                            p[k] = domain.lo[k];
+                        }
+                    }
+                }
+                p
+            })
+            .collect();
+        let mut w = cutoff / cells_per_cutoff;
+        let mut lo = [0.0; 3];
+        let mut len = [0.0; 3];
+        for k in 0..3 {
+            self.period[k] = if domain.periodic[k] {
+                domain.length(k)
+            } else {
+                0.0
+            };
+            if domain.periodic[k] {
+                lo[k] = domain.lo[k];
+                len[k] = domain.length(k);
+            } else {
+                let a = xw.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
+                let b = xw.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+                if a.is_finite() {
+                    lo[k] = a;
+                    len[k] = (b - a) * (1.0 + 1e-12) + 1e-15;
+                } else {
+                    len[k] = 1.0;
+                }
+            }
+        }
+        // bound the number of cells (sparse or wide systems): widen the cells
+        loop {
+            let mut total = 1usize;
+            for k in 0..3 {
+                let d = ((len[k] / w).floor() as usize).clamp(1, 1 << 20);
+                self.dims[k] = d;
+                total = total.saturating_mul(d);
+            }
+            if total <= 4 * n + 64 {
+                break;
+            }
+            w *= 1.26;
+        }
+        for k in 0..3 {
+            self.origin[k] = lo[k];
+            self.width[k] = len[k] / self.dims[k] as f64;
+            // cells whose centre can lie within r_c of a point of the target cell; never more
+            // than the grid holds
+            let reach = (cutoff / self.width[k] + 0.5).floor().min(self.dims[k] as f64);
+            self.reach[k] = (reach as i64).max(1);
+        }
+        let total = self.dims[0] * self.dims[1] * self.dims[2];
+        let cells: Vec<usize> = xw
+            .iter()
+            .map(|p| self.cell_of([self.coord(p, 0), self.coord(p, 1), self.coord(p, 2)]))
+            .collect();
+        // targets: every particle
+        counting_sort(&cells, |_| true, total, &mut self.tgt_start, &mut self.tidx);
+        self.tx.clear();
+        self.tx.extend(self.tidx.iter().map(|&i| xw[i as usize]));
+        // sources: charged particles
+        let mut sidx = std::mem::take(&mut self.sidx);
+        counting_sort(
+            &cells,
+            |i| q[i] != 0.0,
+            total,
+            &mut self.src_start,
+            &mut sidx,
+        );
+        self.sidx = sidx;
+        let m = self.sidx.len();
+        for v in [
+            &mut self.sx,
+            &mut self.sy,
+            &mut self.sz,
+            &mut self.sq,
+            &mut self.sh,
+        ] {
+            v.clear();
+            v.reserve(m);
+        }
+        for &i in &self.sidx {
+            let p = xw[i as usize];
+            self.sx.push(p[0]);
+            self.sy.push(p[1]);
+            self.sz.push(p[2]);
+            self.sq.push(q[i as usize]);
+            self.sh.push(match plane {
+                Some((p0, nrm)) => dot(sub(p, p0), nrm),
+                None => 0.0,
+            });
+        }
+        // multipoles about the cell centres
+        self.mp.clear();
+        self.mp.resize(total, Multipole::default());
+        for cz in 0..self.dims[2] {
+            for cy in 0..self.dims[1] {
+                for cx in 0..self.dims[0] {
+                    let cell = self.cell_of([cx, cy, cz]);
+                    let c = [
+                        self.origin[0] + (cx as f64 + 0.5) * self.width[0],
+                        self.origin[1] + (cy as f64 + 0.5) * self.width[1],
+                        self.origin[2] + (cz as f64 + 0.5) * self.width[2],
+                    ];
+                    let mut mp = Multipole {
+                        c,
+                        ..Default::default()
+                    };
+                    for k in self.src_start[cell] as usize..self.src_start[cell + 1] as usize {
+                        let qj = self.sq[k];
+                        let d = [self.sx[k] - c[0], self.sy[k] - c[1], self.sz[k] - c[2]];
+                        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        mp.q += qj;
+                        for a in 0..3 {
+                            mp.p[a] += qj * d[a];
+                        }
+                        mp.quad[0] += qj * (3.0 * d[0] * d[0] - d2);
+                        mp.quad[1] += qj * (3.0 * d[1] * d[1] - d2);
+                        mp.quad[2] += qj * (3.0 * d[2] * d[2] - d2);
+                        mp.quad[3] += qj * 3.0 * d[0] * d[1];
+                        mp.quad[4] += qj * 3.0 * d[0] * d[2];
+                        mp.quad[5] += qj * 3.0 * d[1] * d[2];
+                    }
+                    self.mp[cell] = mp;
+                }
+            }
+        }
+        self.mpi.clear();
+        if let Some((p0, nrm)) = plane {
+            self.mpi.extend(self.mp.iter().map(|m| m.mirrored(p0, nrm)));
+        }
+    }
+
+    /// The stencil offsets along axis k: (offset, neighbour coordinate, shift).
+    fn axis_stencil(&self, k: usize, c: usize, out: &mut Vec<(i64, usize, f64)>) {
+        out.clear();
+        let d = self.dims[k] as i64;
+        let r = self.reach[k];
+        let periodic = self.period[k] > 0.0;
+        let (lo, hi) = if periodic && 2 * r + 1 >= d {
+            let lo = -((d - 1) / 2);
+            (lo, lo + d - 1)
+        } else {
+            (-r, r)
+        };
+        for o in lo..=hi {
+            let nb = c as i64 + o;
+            if periodic {
+                let (nb2, s) = if nb < 0 {
+                    (nb + d, -self.period[k])
+                } else if nb >= d {
+                    (nb - d, self.period[k])
+                } else {
+                    (nb, 0.0)
+                };
+                out.push((o, nb2 as usize, s));
+            } else if nb >= 0 && nb < d {
+                out.push((o, nb as usize, 0.0));
+            }
+        }
+    }
+
+    /// The field of the other charges at every particle (indexed like the input), V/m.
+    pub(crate) fn fields(
+        &mut self,
+        cutoff: f64,
+        theta: f64,
+        plane: Option<(Vec3, Vec3)>,
+        n: usize,
+        out: &mut Vec<Vec3>,
+    ) {
+        out.clear();
+        out.resize(n, [0.0; 3]);
+        if self.sq.is_empty() {
+            self.far_evals = 0;
+            self.near_evals = 0;
+            return;
+        }
+        let total = self.dims[0] * self.dims[1] * self.dims[2];
+        let this = &*self;
+        let rc2 = cutoff * cutoff;
+        let hd = 0.5
+            * (this.width[0] * this.width[0]
+                + this.width[1] * this.width[1]
+                + this.width[2] * this.width[2])
+                .sqrt();
+        // a periodic axis of fewer than 5 cells: the neighbour shifts do not give the minimum
+        // image of every separation within the 27 cells
+        let min_image = (0..3).any(|k| this.period[k] > 0.0 && this.dims[k] < 5);
+        // a far cell closer than hd/θ to the target is summed source by source
+        let open2 = (hd / theta) * (hd / theta);
+        let per_cell = |cell: usize| -> (Vec<Vec3>, u64, u64) {
+            let (ta, tb) = (
+                this.tgt_start[cell] as usize,
+                this.tgt_start[cell + 1] as usize,
+            );
+            if ta == tb {
+                return (Vec::new(), 0, 0);
+            }
+            let cz = cell / (this.dims[0] * this.dims[1]);
+            let cy = (cell / this.dims[0]) % this.dims[1];
+            let cx = cell % this.dims[0];
+            let centre = this.mp[cell].c;
+            let mut ax = [Vec::new(), Vec::new(), Vec::new()];
+            this.axis_stencil(0, cx, &mut ax[0]);
+            this.axis_stencil(1, cy, &mut ax[1]);
+            this.axis_stencil(2, cz, &mut ax[2]);
+            let mut near: Vec<Neighbour> = Vec::with_capacity(27);
+            let mut far: Vec<Neighbour> = Vec::new();
+            let reach_far = cutoff + hd;
+            for &(oz, nz, shz) in &ax[2] {
+                for &(oy, ny, shy) in &ax[1] {
+                    for &(ox, nx, shx) in &ax[0] {
+                        let nb = this.cell_of([nx, ny, nz]);
+                        if this.src_start[nb] == this.src_start[nb + 1] {
+                            continue;
+                        }
+                        let shift = [shx, shy, shz];
+                        if ox.abs() <= 1 && oy.abs() <= 1 && oz.abs() <= 1 {
+                            near.push(Neighbour {
+                                cell: nb as u32,
+                                shift,
+                            });
+                        } else {
+                            let c = this.mp[nb].c;
+                            let r = [
+                                c[0] + shift[0] - centre[0],
+                                c[1] + shift[1] - centre[1],
+                                c[2] + shift[2] - centre[2],
+                            ];
+                            if dot(r, r) <= reach_far * reach_far {
+                                far.push(Neighbour {
+                                    cell: nb as u32,
+                                    shift,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+            let mut res = Vec::with_capacity(tb - ta);
+            let (mut nf, mut nn) = (0u64, 0u64);
+            for t in ta..tb {
+                let xi = this.tx[t];
+                let mut e = [0.0; 3];
+                for nb in &near {
+                    let c = nb.cell as usize;
+                    let (a, b) = (this.src_start[c] as usize, this.src_start[c + 1] as usize);
+                    nn += (b - a) as u64;
+                    let sh = nb.shift;
+                    let de = match (plane, min_image) {
+                        (Some((_, nrm)), false) => {
+                            this.near_sum::<true, false>(a, b, xi, sh, rc2, nrm)
+                        }
+                        (Some((_, nrm)), true) => {
+                            this.near_sum::<true, true>(a, b, xi, sh, rc2, nrm)
+                        }
+                        (None, false) => this.near_sum::<false, false>(a, b, xi, sh, rc2, [0.0; 3]),
+                        (None, true) => this.near_sum::<false, true>(a, b, xi, sh, rc2, [0.0; 3]),
+                    };
+                    e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                }
+                for nb in &far {
+                    let m = &this.mp[nb.cell as usize];
+                    let r = [
+                        xi[0] - m.c[0] - nb.shift[0],
+                        xi[1] - m.c[1] - nb.shift[1],
+                        xi[2] - m.c[2] - nb.shift[2],
+                    ];
+                    let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                    if r2 > rc2 {
+                        continue;
+                    }
+                    if r2 < open2 {
+                        // opened: every source of the cell (no per-source cutoff: the cell
+                        // counts whole, as an expanded one would)
+                        let c = nb.cell as usize;
+                        let (a, b) = (this.src_start[c] as usize, this.src_start[c + 1] as usize);
+                        nn += (b - a) as u64;
+                        let sh = nb.shift;
+                        let big = f64::INFINITY;
+                        let de = match (plane, min_image) {
+                            (Some((_, nrm)), false) => {
+                                this.near_sum::<true, false>(a, b, xi, sh, big, nrm)
+                            }
+                            (Some((_, nrm)), true) => {
+                                this.near_sum::<true, true>(a, b, xi, sh, big, nrm)
+                            }
+                            (None, false) => {
+                                this.near_sum::<false, false>(a, b, xi, sh, big, [0.0; 3])
+                            }
+                            (None, true) => {
+                                this.near_sum::<false, true>(a, b, xi, sh, big, [0.0; 3])
+                            }
+                        };
+                        e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                        continue;
+                    }
+                    nf += 1;
+                    let de = m.field(r);
+                    e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                    if plane.is_some() {
+                        let mi = &this.mpi[nb.cell as usize];
+                        let ri = [
+                            xi[0] - mi.c[0] - nb.shift[0],
+                            xi[1] - mi.c[1] - nb.shift[1],
+                            xi[2] - mi.c[2] - nb.shift[2],
+                        ];
+                        let de = mi.field(ri);
+                        e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                    }
+                }
+                res.push(e);
+            }
+            (res, nf, nn)
+        };
+        let parts: Vec<(Vec<Vec3>, u64, u64)> = if rayon::current_num_threads() > 1 {
+            (0..total)
+                .into_par_iter()
+                .with_min_len(16)
+                .map(per_cell)
+                .collect()
+        } else {
+            (0..total).map(per_cell).collect()
+        };
+        let (mut nf, mut nn) = (0u64, 0u64);
+        for (cell, (res, f, nr)) in parts.into_iter().enumerate() {
+            nf += f;
+            nn += nr;
+            let ta = self.tgt_start[cell] as usize;
+            for (k, e) in res.into_iter().enumerate() {
+                out[self.tidx[ta + k] as usize] = e;
+            }
+        }
+        self.far_evals = nf;
+        self.near_evals = nn;
+    }
+
+    /// Exact field at `xi` of sources a..b (and their images when `IMAGES`) within the cutoff,
+    /// the sources displaced by `shift` (the periodic image next to the target cell); with
+    /// `MIN_IMAGE` (a periodic axis of fewer than 5 cells) the minimum image of every
+    /// separation instead. The target itself is the source at zero distance: masked out with
+    /// its image. Branch-free, so that the loop vectorises.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn near_sum<const IMAGES: bool, const MIN_IMAGE: bool>(
+        &self,
+        a: usize,
+        b: usize,
+        xi: Vec3,
+        shift: Vec3,
+        rc2: f64,
+        nrm: Vec3,
+    ) -> Vec3 {
+        let (mut ex, mut ey, mut ez) = (0.0, 0.0, 0.0);
+        let per = self.period;
+        let x0 = [xi[0] - shift[0], xi[1] - shift[1], xi[2] - shift[2]];
+        let sx = &self.sx[a..b];
+        let sy = &self.sy[a..b];
+        let sz = &self.sz[a..b];
+        let sq = &self.sq[a..b];
+        let sh = &self.sh[a..b];
+        let m = sx.len();
+        let (sy, sz, sq, sh) = (&sy[..m], &sz[..m], &sq[..m], &sh[..m]);
+        for k in 0..m {
+            let mut dx = x0[0] - sx[k];
+            let mut dy = x0[1] - sy[k];
+            let mut dz = x0[2] - sz[k];
+            if MIN_IMAGE {
+                let wrap = |d: f64, l: f64| {
+                    if l > 0.0 {
+                        if d > 0.5 * l {
+                            d - l
+                        } else if d < -0.5 * l {
+                            d + l
+                        } else {
+                            d
+                        }
+                    } else {
+                        d
+                    }
+                };
+                dx = wrap(dx, per[0]);
+                dy = wrap(dy, per[1]);
+                dz = wrap(dz, per[2]);
+            }
+            let r2 = dx * dx + dy * dy + dz * dz;
+            let on = ((r2 <= rc2) & (r2 > 0.0)) as u8 as f64;
+            let qk = on * (COULOMB_K * sq[k]);
+            let r2s = r2 + (1.0 - on);
+            let s = qk / (r2s * r2s.sqrt());
+            ex += s * dx;
+            ey += s * dy;
+            ez += s * dz;
+            if IMAGES {
+                let t = 2.0 * sh[k];
+                let mx = dx + t * nrm[0];
+                let my = dy + t * nrm[1];
+                let mz = dz + t * nrm[2];
+                let m2 = mx * mx + my * my + mz * mz + (1.0 - on);
+                let si = qk / (m2 * m2.sqrt());
+                ex -= si * mx;
+                ey -= si * my;
+                ez -= si * mz;
+            }
+        }
+        [ex, ey, ez]
+    }
+}
+
+/// Stable counting sort of the indices i with `keep(i)` by `cells[i]`.
+fn counting_sort(
+    cells: &[usize],
+    keep: impl Fn(usize) -> bool,
+    total: usize,
+    start: &mut Vec<u32>,
+    idx: &mut Vec<u32>,
+) {
+    start.clear();
+    start.resize(total + 1, 0);
+    let mut m = 0;
+    for (i, &c) in cells.iter().enumerate() {
+        if keep(i) {
+            start[c + 1] += 1;
+            m += 1;
+        }
+    }
+    for k in 0..total {
+        start[k + 1] += start[k];
+    }
+    idx.clear();
+    idx.resize(m, 0);
+    let mut fill: Vec<u32> = start[..total].to_vec();
+    for (i, &c) in cells.iter().enumerate() {
+        if keep(i) {
+            idx[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(q: f64, xq: Vec3, x: Vec3) -> Vec3 {
+        let d = sub(x, xq);
+        let r2 = dot(d, d);
+        let s = COULOMB_K * q / (r2 * r2.sqrt());
+        [s * d[0], s * d[1], s * d[2]]
+    }
+
+    /// A cell's expansion converges to the direct field of its charges like (a/r)³, and its
+    /// mirror equals the expansion of the mirrored charges.
+    #[test]
+    fn expansion_matches_point_charges_and_mirrors() {
+        let c = [0.1, -0.2, 0.3];
+        let src = [
+            ([0.12, -0.21, 0.33], 1.0e-12),
+            ([0.07, -0.18, 0.29], -2.0e-12),
+            ([0.11, -0.24, 0.27], 0.5e-12),
+        ];
+        let mut m = Multipole {
+            c,
+            ..Default::default()
+        };
+        for (x, q) in src {
+            let d = sub(x, c);
+            let d2 = dot(d, d);
+            m.q += q;
+            for a in 0..3 {
+                m.p[a] += q * d[a];
+            }
+            m.quad[0] += q * (3.0 * d[0] * d[0] - d2);
+            m.quad[1] += q * (3.0 * d[1] * d[1] - d2);
+            m.quad[2] += q * (3.0 * d[2] * d[2] - d2);
+            m.quad[3] += q * 3.0 * d[0] * d[1];
+            m.quad[4] += q * 3.0 * d[0] * d[2];
+            m.quad[5] += q * 3.0 * d[1] * d[2];
+        }
+        let mut last = f64::INFINITY;
+        for &dist in &[0.2, 0.4, 0.8, 1.6] {
+            let x = [c[0] + dist * 0.6, c[1] + dist * 0.48, c[2] + dist * 0.64];
+            let mut e = [0.0; 3];
+            for (xs, q) in src {
+                let f = point(q, xs, x);
+                e = [e[0] + f[0], e[1] + f[1], e[2] + f[2]];
+            }
+            let a = m.field(sub(x, c));
+            let err = dot(sub(a, e), sub(a, e)).sqrt() / dot(e, e).sqrt();
+            // third order: the error falls ~8x per doubling of the distance
+            assert!(err < last / 6.0, "dist {dist}: error {err} after {last}");
+            last = err;
+        }
+        assert!(last < 5e-4, "{last}");
+        // mirror in the plane through p0 with normal n
+        let p0 = [0.0, 0.0, -0.1];
+        let n = [0.0, 0.6, 0.8];
+        let mi = m.mirrored(p0, n);
+        let x = [0.9, 0.4, 1.2];
+        let mut e = [0.0; 3];
+        for (xs, q) in src {
+            let h = dot(sub(xs, p0), n);
+            let xm = [
+                xs[0] - 2.0 * h * n[0],
+                xs[1] - 2.0 * h * n[1],
+                xs[2] - 2.0 * h * n[2],
+            ];
+            let f = point(-q, xm, x);
+            e = [e[0] + f[0], e[1] + f[1], e[2] + f[2]];
+        }
+        let a = mi.field(sub(x, mi.c));
+        let err = dot(sub(a, e), sub(a, e)).sqrt() / dot(e, e).sqrt();
+        assert!(err < 1e-3, "mirror error {err}");
+    }
+}

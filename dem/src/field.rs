@@ -21,17 +21,27 @@
 //! With α = β = 1, δ = 0 the two forms agree at contact (h = r).
 //!
 //! **Cutoff and cost.** r_c = `cutoff_diameters` × the largest diameter (5 by default), clamped to
-//! half of every periodic length (minimum image). Sources are binned in a cell grid of width
-//! ≥ r_c/2 (contiguous per cell); every target sums its own sources in cell order, so the result
-//! does not depend on the number of threads. With several hundred sources inside 5 diameters
-//! the full sum costs ~10–100× a contact step, so the field of the other charges is recomputed
-//! every `update_every` steps (and whenever particles were re-ordered) and held in between;
-//! the own-image and eq 10 terms use the current height and charge every step. Charges and
-//! positions move little per step; the error of holding the field is measured in docs/dem.md
-//! ("Charge and field forces").
+//! half of every periodic length (minimum image). `method = "multipole"` (default, module
+//! `multipole`): exact sums over the 27 cells of width r_c/3 around the target and quadrupole
+//! expansions of the cells beyond (their cutoff applies to the cell centre), ≈ 12× cheaper than
+//! the direct sum on the 10k peer bed, with an expansion error below 1 % median (measured in
+//! docs/charge-in-dem.md). `method = "direct"`: every source within r_c one by one, binned in
+//! cells of width ≥ r_c/2 (the reference). Either way every target sums its sources in a fixed
+//! order, so the result does not depend on the number of threads. The field of the other
+//! charges is recomputed every `update_every` steps (and whenever particles were re-ordered)
+//! and held in between; the own floor image and eq 10 use the current height and charge every
+//! step. The error of holding it is measured in docs/charge-in-dem.md.
 //!
-//! Not modelled: images in the blade (only one grounded plane holds images), dielectric
-//! polarisation of the glass walls, the far field beyond r_c.
+//! **Grounded blade.** When the blade is grounded (`image_blade`, by default the blade named
+//! "blade" if the charge stage grounds it), every charge in front of the blade's leading face
+//! (the face normal to its motion) and within its extent across that axis gets an image −q
+//! mirrored in the plane of that face, and that image its own floor image (+q): the exact
+//! images of a charge in the corner of two grounded half-spaces. The approximation: the face is
+//! taken as an infinite plane (the blade's edges and the gap under it are ignored), its images
+//! move with the blade only when the field is recomputed, and they act on every particle
+//! (including those in the gap behind the face, for which the plane picture is poor).
+//!
+//! Not modelled: dielectric polarisation of the glass walls, the far field beyond r_c.
 
 mod multipole;
 
@@ -55,6 +65,9 @@ pub struct FieldSpec {
     /// Name of the grounded plane wall that holds image charges (default: the first plane
     /// wall named "plate" or "floor"; `""` = no images).
     pub image_plane: Option<String>,
+    /// Name of a grounded blade whose leading face holds image charges (default: the blade
+    /// wall named "blade" when the charge stage grounds it; `""` = none).
+    pub image_blade: Option<String>,
     /// Coefficients of eq 10 for particles touching the image plane (conducting core: 1, 1, 1.5).
     pub feng_hays: FengHays,
     /// A particle within this surface gap of the image plane counts as touching it, m (default 0).
@@ -86,6 +99,7 @@ impl Default for FieldSpec {
             cutoff_diameters: 5.0,
             update_every: 50,
             image_plane: None,
+            image_blade: None,
             feng_hays: FengHays::conducting_core(),
             contact_gap_m: 0.0,
             method: FieldMethod::Multipole,
@@ -143,6 +157,8 @@ pub struct FieldStage {
     pub spec: FieldSpec,
     /// The image plane: (point, unit normal into the domain), or none.
     pub plane: Option<(Vec3, Vec3)>,
+    /// The blade whose leading face holds images: (wall index, axis, sign of the face normal).
+    pub blade: Option<(usize, usize, f64)>,
     /// Cutoff actually used, m.
     pub cutoff_m: f64,
     /// Field of the other charges (with their images) at each particle, V/m, as last computed.
@@ -223,6 +239,7 @@ impl FieldStage {
                 }
             }
         }
+        let blade = resolve_blade(spec.image_blade.as_deref(), world)?;
         let dmax = 2.0 * world.spheres.radius.iter().cloned().fold(0.0, f64::max);
         let mut cutoff = spec.cutoff_diameters * dmax;
         for k in 0..3 {
@@ -233,6 +250,7 @@ impl FieldStage {
         Ok(FieldStage {
             spec,
             plane,
+            blade,
             cutoff_m: cutoff,
             e_others: Vec::new(),
             ids: Vec::new(),
@@ -310,11 +328,37 @@ impl FieldStage {
     fn update(&mut self, world: &World) {
         let s = &world.spheres;
         let n = s.len();
+        // sources: the charges, then the images of those in front of the grounded blade
+        let mut xs = std::borrow::Cow::Borrowed(&s.x[..]);
+        let mut qs = std::borrow::Cow::Borrowed(&s.charge[..]);
+        if let Some((w, axis, sign)) = self.blade {
+            if let WallShape::Blade(b) = &world.walls[w].shape {
+                let (xe, qe) = (xs.to_mut(), qs.to_mut());
+                let t = world.time;
+                let lo: Vec3 = [0, 1, 2].map(|k| b.lo[k] + b.velocity[k] * t);
+                let hi: Vec3 = [0, 1, 2].map(|k| b.hi[k] + b.velocity[k] * t);
+                let face = if sign > 0.0 { hi[axis] } else { lo[axis] };
+                for i in 0..n {
+                    let (xi, qi) = (s.x[i], s.charge[i]);
+                    let d = sign * (xi[axis] - face);
+                    let beside = (0..3).all(|k| {
+                        k == axis || world.domain.periodic[k] || (xi[k] >= lo[k] && xi[k] <= hi[k])
+                    });
+                    if qi != 0.0 && d > 0.0 && beside {
+                        let mut xm = xi;
+                        xm[axis] -= 2.0 * sign * d;
+                        xe.push(xm);
+                        qe.push(-qi);
+                    }
+                }
+            }
+        }
         if self.spec.method == FieldMethod::Multipole {
             self.grid.build(
                 &world.domain,
-                &s.x,
-                &s.charge,
+                &xs,
+                &qs,
+                n,
                 self.cutoff_m,
                 self.spec.cells_per_cutoff,
                 self.plane,
@@ -331,7 +375,7 @@ impl FieldStage {
             self.updates += 1;
             return;
         }
-        self.bin(&world.domain, &s.x, &s.charge);
+        self.bin(&world.domain, &xs, &qs);
         self.e_others.resize(n, [0.0; 3]);
         let c = &self.cells;
         let rc2 = self.cutoff_m * self.cutoff_m;
@@ -520,6 +564,59 @@ fn field_of_others(
         }
     }
     e
+}
+
+/// The blade named by `image_blade` (or, by default, the blade wall named "blade" when the
+/// charge stage grounds it): (wall index, axis of its leading face, sign of the face normal).
+fn resolve_blade(
+    name: Option<&str>,
+    world: &World,
+) -> Result<Option<(usize, usize, f64)>, String> {
+    let (name, explicit) = match name {
+        Some("") => return Ok(None),
+        Some(n) => (n, true),
+        None => ("blade", false),
+    };
+    let Some(w) = world.walls.iter().position(|w| w.name == name) else {
+        return if explicit {
+            Err(format!("field.image_blade: no wall named `{name}`"))
+        } else {
+            Ok(None)
+        };
+    };
+    let WallShape::Blade(b) = &world.walls[w].shape else {
+        return if explicit {
+            Err(format!(
+                "field.image_blade: wall `{name}` is a plane, not a blade (planes hold images through image_plane)"
+            ))
+        } else {
+            Ok(None)
+        };
+    };
+    if !explicit {
+        let grounded = world
+            .charge
+            .as_ref()
+            .is_some_and(|c| c.model.grounded.iter().any(|g| g == name));
+        if !grounded {
+            return Ok(None);
+        }
+    }
+    let v = b.velocity;
+    let axis = (0..3)
+        .max_by(|&a, &c| v[a].abs().total_cmp(&v[c].abs()))
+        .unwrap_or(0);
+    if v[axis] == 0.0 {
+        return Err(format!(
+            "field.image_blade: blade `{name}` does not move, so it has no leading face to hold images (set image_blade = \"\")"
+        ));
+    }
+    if world.domain.periodic[axis] {
+        return Err(format!(
+            "field.image_blade: blade `{name}` moves along a periodic axis; its image face must be normal to a bounded axis"
+        ));
+    }
+    Ok(Some((w, axis, v[axis].signum())))
 }
 
 /// Field of the own image at height `h` above a grounded plane, along its normal, V/m

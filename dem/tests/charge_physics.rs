@@ -592,3 +592,46 @@ fn field_hold_error_table() {
         );
     }
 }
+
+/// A run with the charge and field stages resumed from a checkpoint continues bit-identically:
+/// charges, per-contact charge state, per-particle history and the held field are saved.
+#[test]
+fn checkpoint_round_trip_with_charge_and_field_continues_bit_identically() {
+    let mut w = charged_cloud(120, 13);
+    w.gravity = [0.0, 0.0, -9.81];
+    for v in w.spheres.v.iter_mut() {
+        v[2] = -0.3;
+    }
+    w.enable_charge(charge_model(4.0 / 5710.5, 0.5, &["plate"]))
+        .unwrap();
+    w.enable_field(FieldSpec {
+        update_every: 7,
+        ..FieldSpec::default()
+    })
+    .unwrap();
+    for _ in 0..250 {
+        w.step().unwrap();
+    }
+    let bytes = dem::checkpoint::to_bytes(&w).unwrap();
+    let mut r = dem::checkpoint::from_bytes(&bytes).unwrap();
+    assert!(r.charge.is_some() && r.field.is_some());
+    for _ in 0..250 {
+        w.step().unwrap();
+        r.step().unwrap();
+    }
+    let (a, b) = (w.charge.as_ref().unwrap(), r.charge.as_ref().unwrap());
+    assert!(a.contacts.iter().sum::<u32>() > 0, "particles hit the plate");
+    assert!(a.to_ground_c != 0.0);
+    assert_eq!(a.to_ground_c.to_bits(), b.to_ground_c.to_bits());
+    assert_eq!(a.grounded_c, b.grounded_c);
+    assert_eq!(a.transferred_c, b.transferred_c);
+    for i in 0..w.spheres.len() {
+        assert_eq!(w.spheres.charge[i].to_bits(), r.spheres.charge[i].to_bits());
+        for k in 0..3 {
+            assert_eq!(w.spheres.x[i][k].to_bits(), r.spheres.x[i][k].to_bits());
+        }
+    }
+    // the per-particle losses add up to the total
+    let sum: f64 = a.grounded_c.iter().sum();
+    assert!((sum - a.to_ground_c).abs() <= 1e-12 * a.to_ground_c.abs());
+}

@@ -166,13 +166,15 @@ impl MultipoleGrid {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
-    /// Bins the particles and computes the cell multipoles. `plane`: the image plane.
+    /// Bins the particles (targets: the first `n_targets` of `x`; sources: every entry with a
+    /// charge) and computes the cell multipoles. `plane`: the image plane.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         &mut self,
         domain: &Domain,
         x: &[Vec3],
         q: &[f64],
+        n_targets: usize,
         cutoff: f64,
         cells_per_cutoff: f64,
         plane: Option<(Vec3, Vec3)>,
@@ -245,8 +247,14 @@ impl MultipoleGrid {
             .iter()
             .map(|p| self.cell_of([self.coord(p, 0), self.coord(p, 1), self.coord(p, 2)]))
             .collect();
-        // targets: every particle
-        counting_sort(&cells, |_| true, total, &mut self.tgt_start, &mut self.tidx);
+        // targets: every particle (the first n_targets entries; the rest are image sources)
+        counting_sort(
+            &cells,
+            |i| i < n_targets,
+            total,
+            &mut self.tgt_start,
+            &mut self.tidx,
+        );
         self.tx.clear();
         self.tx.extend(self.tidx.iter().map(|&i| xw[i as usize]));
         // sources: charged particles

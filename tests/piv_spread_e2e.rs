@@ -77,6 +77,8 @@ fn piv_average(frames: &Path, extra: &[&str]) -> Value {
         "--passes",
         "3",
         "--deform",
+        "--min-contrast",
+        "5",
         "--average",
         "--json",
     ];

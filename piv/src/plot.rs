@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -17,6 +18,18 @@ pub enum Picture<'a> {
     Quiver {
         frame: Option<&'a Image>,
         field: &'a VectorField,
+        unit: &'a str,
+        scale: f64,
+    },
+    /// PIV arrows (blue, valid vectors) beside the simulator's velocity of the same windows
+    /// (vermillion, [`crate::truth`]), over the frame, on the compared windows only. `sim_u`,
+    /// `sim_v` in px/frame like the field (image axes), one per vector.
+    VersusSim {
+        frame: Option<&'a Image>,
+        field: &'a VectorField,
+        sim_u: &'a [f64],
+        sim_v: &'a [f64],
+        compared: &'a [bool],
         unit: &'a str,
         scale: f64,
     },
@@ -39,6 +52,7 @@ pub fn draw(path: &Path, picture: &Picture, width: u32) -> Result<(), PivError> 
     let format = figure::Format::from_path(path).map_err(PivError::Settings)?;
     let field = match picture {
         Picture::Quiver { field, .. }
+        | Picture::VersusSim { field, .. }
         | Picture::Speed { field, .. }
         | Picture::Regimes { field, .. } => field,
     };
@@ -61,7 +75,9 @@ pub fn draw(path: &Path, picture: &Picture, width: u32) -> Result<(), PivError> 
 }
 
 fn frame_extent(field: &VectorField, picture: &Picture) -> (f64, f64) {
-    if let Picture::Quiver { frame: Some(f), .. } = picture {
+    if let Picture::Quiver { frame: Some(f), .. } | Picture::VersusSim { frame: Some(f), .. } =
+        picture
+    {
         return (f.width as f64, f.height as f64);
     }
     let half = field.search as f64 / 2.0;
@@ -92,6 +108,10 @@ fn draw_on<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(e)?;
     let (title, field) = match picture {
         Picture::Quiver { field, unit, .. } => (format!("displacement field [{unit}]"), *field),
+        Picture::VersusSim { field, unit, .. } => (
+            format!("PIV (blue) vs simulated particles (wide, vermillion) [{unit}]"),
+            *field,
+        ),
         Picture::Speed { field, unit, .. } => (format!("speed [{unit}]"), *field),
         Picture::Regimes { field, map } => (
             format!(
@@ -125,79 +145,96 @@ fn draw_on<DB: DrawingBackend>(
             frame,
             field,
             scale,
+            unit,
+        }
+        | Picture::VersusSim {
+            frame,
+            field,
+            scale,
+            unit,
             ..
         } => {
             if let Some(img) = frame {
-                // Background, at most ~300 blocks per side.
-                let b = (img.width.max(img.height) / 300).max(1);
-                let (hi, lo) = img
-                    .data
-                    .iter()
-                    .fold((f32::MIN, f32::MAX), |(h, l), &g| (h.max(g), l.min(g)));
-                let span = (hi - lo).max(1.0);
-                let mut cells = Vec::new();
-                for r in (0..img.height).step_by(b) {
-                    for c in (0..img.width).step_by(b) {
-                        let g = (((img.get(c, r) - lo) / span) * 200.0 + 30.0) as u8;
-                        let (x1, y1) = (
-                            ((c + b).min(img.width)) as f64,
-                            ((r + b).min(img.height)) as f64,
-                        );
-                        cells.push(Rectangle::new(
-                            [(c as f64, r as f64), (x1, y1)],
-                            RGBColor(g, g, g).filled(),
-                        ));
+                draw_frame(&mut chart, img).map_err(e)?;
+            }
+            // (x, y, u, v, colour, line width) of every arrow; simulated ones wide, underneath.
+            let mut list: Vec<(f64, f64, f64, f64, RGBColor, u32)> = Vec::new();
+            let mut scale_from: Vec<f64> = Vec::new();
+            let finite = |k: usize| field.u[k].is_finite() && field.v[k].is_finite();
+            for i in 0..field.rows {
+                for j in 0..field.cols {
+                    let k = i * field.cols + j;
+                    let (x, y) = (field.x[j], field.y[i]);
+                    match picture {
+                        Picture::VersusSim {
+                            sim_u,
+                            sim_v,
+                            compared,
+                            ..
+                        } => {
+                            if !compared.get(k).copied().unwrap_or(false) {
+                                continue;
+                            }
+                            let (su, sv) = (sim_u[k], sim_v[k]);
+                            if su.is_finite() && sv.is_finite() {
+                                list.push((x, y, su, sv, figure::colour(1), 3));
+                                scale_from.push(su.hypot(sv));
+                            }
+                            if finite(k) && field.is_valid(k) {
+                                list.push((x, y, field.u[k], field.v[k], figure::colour(0), 1));
+                            }
+                        }
+                        _ => {
+                            if !finite(k) {
+                                continue;
+                            }
+                            let colour = if field.is_valid(k) {
+                                scale_from.push(field.u[k].hypot(field.v[k]));
+                                figure::colour(0)
+                            } else {
+                                figure::colour(1)
+                            };
+                            list.push((x, y, field.u[k], field.v[k], colour, 1));
+                        }
                     }
                 }
-                chart.draw_series(cells).map_err(e)?;
             }
-            let max = (0..field.len())
-                .filter(|&k| field.u[k].is_finite() && field.v[k].is_finite())
-                .map(|k| field.u[k].hypot(field.v[k]))
-                .fold(0.0f64, f64::max);
-            let len = if max > 0.0 {
-                0.9 * field.step as f64 / max
+            // Arrow scale from the 95th percentile of the valid (or simulated) magnitudes, all
+            // finite ones when there are none, so that a few outliers do not shrink the field;
+            // arrows longer than 1.5 grid steps are clipped to that length.
+            if scale_from.is_empty() {
+                scale_from = list.iter().map(|a| a.2.hypot(a.3)).collect();
+            }
+            scale_from.sort_by(f64::total_cmp);
+            let reference = scale_from
+                .get(((scale_from.len() as f64 - 1.0) * 0.95).round().max(0.0) as usize)
+                .copied()
+                .unwrap_or(0.0);
+            let step = field.step as f64;
+            let len = if reference > 0.0 {
+                0.9 * step / reference
             } else {
                 1.0
             };
             let mut arrows = Vec::new();
-            for i in 0..field.rows {
-                for j in 0..field.cols {
-                    let k = i * field.cols + j;
-                    let (u, v) = (field.u[k], field.v[k]);
-                    if !(u.is_finite() && v.is_finite()) {
-                        continue;
-                    }
-                    let colour = if field.is_valid(k) {
-                        figure::colour(0)
-                    } else {
-                        figure::colour(1)
-                    };
-                    let (x0, y0) = (field.x[j], field.y[i]);
-                    let (x1, y1) = (x0 + u * len, y0 + v * len);
+            for &(x0, y0, u, v, colour, width) in &list {
+                let clip = (1.5 * step / (u.hypot(v) * len)).min(1.0);
+                let (x1, y1) = (x0 + u * len * clip, y0 + v * len * clip);
+                arrows.push(PathElement::new(
+                    vec![(x0, y0), (x1, y1)],
+                    colour.stroke_width(width),
+                ));
+                let (ang, hl) = (v.atan2(u), 0.3 * (x1 - x0).hypot(y1 - y0));
+                for s in [-0.45f64, 0.45] {
+                    let a = ang + std::f64::consts::PI + s;
                     arrows.push(PathElement::new(
-                        vec![(x0, y0), (x1, y1)],
-                        colour.stroke_width(1),
+                        vec![(x1, y1), (x1 + hl * a.cos(), y1 + hl * a.sin())],
+                        colour.stroke_width(width),
                     ));
-                    let (ang, hl) = (v.atan2(u), 0.3 * (u * len).hypot(v * len));
-                    for s in [-0.45f64, 0.45] {
-                        let a = ang + std::f64::consts::PI + s;
-                        arrows.push(PathElement::new(
-                            vec![(x1, y1), (x1 + hl * a.cos(), y1 + hl * a.sin())],
-                            colour.stroke_width(1),
-                        ));
-                    }
                 }
             }
             chart.draw_series(arrows).map_err(e)?;
-            let note = format!(
-                "longest arrow: {:.3} {}",
-                max * scale,
-                match picture {
-                    Picture::Quiver { unit, .. } => unit,
-                    _ => "",
-                }
-            );
+            let note = format!("arrow of one grid step: {:.3} {unit}", step / len * scale);
             root.draw(&Text::new(note, (10, 5), ("sans-serif", 11)))
                 .map_err(e)?;
         }
@@ -269,6 +306,35 @@ fn draw_on<DB: DrawingBackend>(
             }
         }
     }
+    Ok(())
+}
+
+/// The frame in grey behind the arrows, at most ~300 blocks per side.
+fn draw_frame<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    img: &Image,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let b = (img.width.max(img.height) / 300).max(1);
+    let (hi, lo) = img
+        .data
+        .iter()
+        .fold((f32::MIN, f32::MAX), |(h, l), &g| (h.max(g), l.min(g)));
+    let span = (hi - lo).max(1.0);
+    let mut cells = Vec::new();
+    for r in (0..img.height).step_by(b) {
+        for c in (0..img.width).step_by(b) {
+            let g = (((img.get(c, r) - lo) / span) * 200.0 + 30.0) as u8;
+            let (x1, y1) = (
+                ((c + b).min(img.width)) as f64,
+                ((r + b).min(img.height)) as f64,
+            );
+            cells.push(Rectangle::new(
+                [(c as f64, r as f64), (x1, y1)],
+                RGBColor(g, g, g).filled(),
+            ));
+        }
+    }
+    chart.draw_series(cells)?;
     Ok(())
 }
 

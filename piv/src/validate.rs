@@ -238,6 +238,57 @@ impl Mask {
         }
     }
 
+    /// Masks the pixels around which a `window × window` px box of `img` has a grey-value
+    /// standard deviation below `min_std` [grey levels]: empty background, where a window holds
+    /// only camera noise and its correlation peak is noise (PIVlab's and OpenPIV's users mask
+    /// such regions by hand). Box sums from summed-area tables, O(pixels). The box is clipped
+    /// at the frame's edges.
+    pub fn low_contrast(img: &crate::image_io::Image, window: usize, min_std: f64) -> Mask {
+        let (w, h) = (img.width, img.height);
+        let mut mask = Mask::new(w, h);
+        if w == 0 || h == 0 || !(min_std > 0.0) {
+            return mask;
+        }
+        // Summed-area tables of g and g² with a zero first row and column.
+        let mut s1 = vec![0.0f64; (w + 1) * (h + 1)];
+        let mut s2 = vec![0.0f64; (w + 1) * (h + 1)];
+        for r in 0..h {
+            let (mut a1, mut a2) = (0.0, 0.0);
+            for c in 0..w {
+                let g = img.get(c, r) as f64;
+                a1 += g;
+                a2 += g * g;
+                s1[(r + 1) * (w + 1) + c + 1] = s1[r * (w + 1) + c + 1] + a1;
+                s2[(r + 1) * (w + 1) + c + 1] = s2[r * (w + 1) + c + 1] + a2;
+            }
+        }
+        let half = window.max(1) / 2;
+        let box_sum = |t: &[f64], r0: usize, r1: usize, c0: usize, c1: usize| {
+            t[r1 * (w + 1) + c1] - t[r0 * (w + 1) + c1] - t[r1 * (w + 1) + c0]
+                + t[r0 * (w + 1) + c0]
+        };
+        for r in 0..h {
+            let (r0, r1) = (r.saturating_sub(half), (r + half).min(h));
+            for c in 0..w {
+                let (c0, c1) = (c.saturating_sub(half), (c + half).min(w));
+                let n = ((r1 - r0) * (c1 - c0)) as f64;
+                let m = box_sum(&s1, r0, r1, c0, c1) / n;
+                let var = (box_sum(&s2, r0, r1, c0, c1) / n - m * m).max(0.0);
+                mask.masked[r * w + c] = var.sqrt() < min_std;
+            }
+        }
+        mask
+    }
+
+    /// Masks every pixel masked in `other` too (same size; a mismatch leaves `self` as it is).
+    pub fn union(&mut self, other: &Mask) {
+        if (self.width, self.height) == (other.width, other.height) {
+            for (a, &b) in self.masked.iter_mut().zip(&other.masked) {
+                *a |= b;
+            }
+        }
+    }
+
     /// Whether the pixel containing image point (x, y) [px] is masked; outside = masked.
     pub fn is_masked(&self, x: f64, y: f64) -> bool {
         if !(x >= 0.0 && y >= 0.0) {
@@ -370,6 +421,38 @@ fn point_in_polygon(x: f64, y: f64, poly: &[(f64, f64)]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn low_contrast_mask_marks_empty_background_only() {
+        // Left half: uniform grey 20 with ±2 alternating noise (std 2); right half: a
+        // checkerboard of 0/100 (std 50).
+        let mut img = crate::image_io::Image::new(64, 32);
+        for r in 0..32 {
+            for c in 0..64 {
+                img.data[r * 64 + c] = if c < 32 {
+                    if (r + c) % 2 == 0 {
+                        22.0
+                    } else {
+                        18.0
+                    }
+                } else if (r / 2 + c / 2) % 2 == 0 {
+                    100.0
+                } else {
+                    0.0
+                };
+            }
+        }
+        let m = Mask::low_contrast(&img, 16, 5.0);
+        assert!(m.is_masked(8.5, 16.5) && m.is_masked(20.5, 4.5));
+        assert!(!m.is_masked(40.5, 16.5) && !m.is_masked(60.5, 30.5));
+        // Brute-force std of the box around (col 24, row 16): 16 px box straddling nothing
+        // bright → masked; around col 30 the box reaches the checkerboard → not masked.
+        assert!(!m.is_masked(30.5, 16.5));
+        let mut u = Mask::new(64, 32);
+        u.union(&m);
+        assert_eq!(u, m);
+        assert!(!Mask::low_contrast(&img, 16, 0.0).masked.iter().any(|&b| b));
+    }
 
     fn field(rows: usize, cols: usize, u: Vec<f64>, v: Vec<f64>) -> VectorField {
         let n = rows * cols;

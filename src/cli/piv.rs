@@ -75,6 +75,10 @@ pub struct Args {
     /// Mask: image (non-zero = ignore) or TOML with [[rect]] / [[polygon]] in px.
     #[arg(long)]
     pub mask: Option<PathBuf>,
+    /// Mask windows whose frame-A grey-value standard deviation (over a window-sized box) is
+    /// below this many grey levels: empty background (0 = off; rendered frames: 5).
+    #[arg(long, default_value_t = 0.0)]
+    pub min_contrast: f64,
     /// Minimum peak-to-peak signal-to-noise ratio (0 = no test).
     #[arg(long, default_value_t = 1.2)]
     pub s2n_threshold: f64,
@@ -221,6 +225,7 @@ fn plan(a: &Args) -> Result<Plan, CliError> {
         .check("--um-per-px/--dt")
         .map_err(|e| CliError::input(e.to_string()))?;
     for (flag, v) in [
+        ("min-contrast", a.min_contrast),
         ("s2n-threshold", a.s2n_threshold),
         ("median-threshold", a.median_threshold),
         ("median-eps", a.median_eps),
@@ -568,6 +573,31 @@ fn write_outputs(
         900,
     )
     .map_err(err)?;
+    if let Some(c) = &r.comparison {
+        let rf = &c.reference;
+        let to_px = |x: &f64| x / scale;
+        let (su, sv): (Vec<f64>, Vec<f64>) = (
+            rf.u.iter().map(to_px).collect(),
+            rf.v.iter().map(to_px).collect(),
+        );
+        let compared: Vec<bool> = (0..rf.u.len())
+            .map(|k| rf.coverage[k] >= c.agreement.min_coverage && rf.u[k].is_finite())
+            .collect();
+        draw(
+            &dir.join(format!("{stem}_vs_sim.png")),
+            &Picture::VersusSim {
+                frame,
+                field: &r.field,
+                sim_u: &su,
+                sim_v: &sv,
+                compared: &compared,
+                unit,
+                scale,
+            },
+            900,
+        )
+        .map_err(err)?;
+    }
     if let Some(m) = &r.regimes {
         draw(
             &dir.join(format!("{stem}_regimes.png")),
@@ -617,7 +647,19 @@ pub fn run(a: Args) -> CliResult {
                 Mask::read(mp, ia.width, ia.height).map_err(|e| CliError::input(e.to_string()))?,
             );
         }
-        let (field, counts) = process(&ia, &ib, &plan, mask.as_ref(), !a.no_replace, a.deform)
+        let contrast_mask;
+        let pair_mask = if a.min_contrast > 0.0 {
+            let window = plan.passes.last().map_or(a.window, |p| p.window);
+            let mut m = Mask::low_contrast(&ia, window, a.min_contrast);
+            if let Some(user) = &mask {
+                m.union(user);
+            }
+            contrast_mask = m;
+            Some(&contrast_mask)
+        } else {
+            mask.as_ref()
+        };
+        let (field, counts) = process(&ia, &ib, &plan, pair_mask, !a.no_replace, a.deform)
             .map_err(|e| CliError::input(format!("{}: {e}", pa.display())))?;
         let regimes = if a.regimes {
             Some(

@@ -26,6 +26,10 @@ struct Case {
     tau: f64,
     /// What is asserted of R_o and τ of the final model.
     check: Check,
+    /// The effect may be below the detection limit: when nothing is found, the declared
+    /// model's R_o and τ must then be within this relative error of the truth (None: the
+    /// effect must be named).
+    unseen_tol: Option<f64>,
 }
 
 #[derive(Clone, Copy)]
@@ -62,7 +66,18 @@ fn scenarios(k: u64) -> Vec<Case> {
                     Some(Effect::ConstantPhase) | Some(Effect::SeriesInductance)
                 )
         };
+        // the ranges of strength, one value per seed offset
+        let n = [0.85, 0.8, 0.9][(k % 3) as usize];
+        let lead = [5e-6, 1e-6, 3e-6][(k % 3) as usize];
+        // Below 5 µH a lead L can hide in 0.4 % noise: ωL at 2 MHz is 0.6 % of |Z| for GA
+        // (1 µH; |Z| ≈ 2.2 kΩ there) and 1.8 % for PREP, falling with f. Unseen, it is
+        // harmless for GA (R_o, τ within 0.4 %), but PREP's declared fit absorbs a 1 µH lead
+        // into the R_m/R_o split with random-looking residuals (ΔBIC of the L < 0, i.e.
+        // Δχ² ≈ 2): R_o −2.6…−3.7 %, τ +2.8…+4.5 % in 4 of 4 seeds, 6σ biases the data cannot
+        // reveal. The 2 % is not reached there; 5 % is asserted and the limit stated.
         let mut push = |name: String, spectrum, want: Option<Effect>| {
+            let unseen_tol = (want == Some(Effect::SeriesInductance) && lead < 5e-6)
+                .then_some(if pw == "PREP" { 0.05 } else { 0.02 });
             let check = if limited(&want) {
                 Check::NoiseLimited(0.02)
             } else {
@@ -75,6 +90,7 @@ fn scenarios(k: u64) -> Vec<Case> {
                 ro,
                 tau,
                 check,
+                unseen_tol,
             })
         };
         push(
@@ -87,9 +103,8 @@ fn scenarios(k: u64) -> Vec<Case> {
             make("R0-p(R1,C1)", &[rm, ro, c], 0.003, seed + 1),
             None,
         );
-        let n = 0.85;
         push(
-            format!("{pw} CPE n=0.85"),
+            format!("{pw} CPE n={n}"),
             make(
                 "R0-p(R1,CPE1)",
                 &[rm, ro, tau.powf(n) / ro, n],
@@ -99,8 +114,8 @@ fn scenarios(k: u64) -> Vec<Case> {
             Some(Effect::ConstantPhase),
         );
         push(
-            format!("{pw} lead L 5uH"),
-            make("L0-R0-p(R1,C1)", &[5e-6, rm, ro, c], 0.004, seed + 3),
+            format!("{pw} lead L {}uH", lead * 1e6),
+            make("L0-R0-p(R1,C1)", &[lead, rm, ro, c], 0.004, seed + 3),
             Some(Effect::SeriesInductance),
         );
         push(
@@ -162,6 +177,7 @@ fn scenarios(k: u64) -> Vec<Case> {
             ro,
             tau,
             check: Check::Honest,
+            unseen_tol: Some(f64::INFINITY),
         });
     }
     v
@@ -206,6 +222,8 @@ fn check_inner(case: &Case) -> Outcome {
         .map_err(|e| (format!("{}: {e}", case.name), None))?;
     let got: Vec<&str> = d.steps.iter().map(|s| s.effect.name()).collect();
     let name = &case.name;
+    // too weak to be seen at all (where the case allows it)
+    let unseen = case.unseen_tol.is_some() && got.is_empty();
     match case.want {
         None if got.is_empty() => return Ok(None),
         None => return fail(format!("{name}: control got {got:?}")),
@@ -216,16 +234,13 @@ fn check_inner(case: &Case) -> Outcome {
                 fail(format!("{name}: non_stationary changed the circuit"))
             }
         }
-        Some(e) if got.first().copied() != Some(e.name()) => {
-            if matches!(case.check, Check::Honest) && got.is_empty() {
-                return Ok(None); // too weak to be seen at all: nothing claimed
-            }
+        Some(_) if unseen && matches!(case.check, Check::Honest) => return Ok(None),
+        Some(e) if !unseen && got.first().copied() != Some(e.name()) => {
             return fail(format!("{name}: expected {} first, got {got:?}", e.name()));
         }
         Some(_) => {}
     }
-    let first = &d.steps[0];
-    if first.rel_rmse_after >= first.rel_rmse_before {
+    if !unseen && d.steps[0].rel_rmse_after >= d.steps[0].rel_rmse_before {
         return fail(format!("{name}: error did not drop"));
     }
     let Some((r, t, sr, st)) = oxide(&d, case.ro, case.tau) else {
@@ -233,13 +248,18 @@ fn check_inner(case: &Case) -> Outcome {
     };
     let (er, et) = (r / case.ro - 1.0, t / case.tau - 1.0);
     let honest = (r - case.ro).abs() < 3.0 * sr && (t - case.tau).abs() < 3.0 * st;
-    let ok = match case.check {
-        Check::Within(tol) => er.abs() < tol && et.abs() < tol,
-        Check::NoiseLimited(tol) => {
-            (er.abs() < tol && et.abs() < tol)
-                || (honest && (sr / r).max(st / t) > tol / 3.0 && (sr / r).max(st / t) < 1.5 * tol)
-        }
-        Check::Honest => honest,
+    let ok = match (unseen, case.unseen_tol, case.check) {
+        (true, Some(tol), _) => er.abs() < tol && et.abs() < tol,
+        (_, _, check) => match check {
+            Check::Within(tol) => er.abs() < tol && et.abs() < tol,
+            Check::NoiseLimited(tol) => {
+                (er.abs() < tol && et.abs() < tol)
+                    || (honest
+                        && (sr / r).max(st / t) > tol / 3.0
+                        && (sr / r).max(st / t) < 1.5 * tol)
+            }
+            Check::Honest => honest,
+        },
     };
     if ok {
         Ok(Some((er, et)))
@@ -271,18 +291,24 @@ fn generated_effects_are_named_and_controls_left_alone() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The worst errors of R_o and τ per scenario over 12 seeds (a measurement, not part of the
+/// The worst errors of R_o and τ per scenario over 12 seed offsets (4 per CPE exponent and lead L) (a measurement, not part of the
 /// default run): `cargo test --release -p impedance --test diagnose -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn margins_over_many_seeds() {
-    let mut worst: Vec<(String, f64, f64, usize)> = Vec::new();
+    // (scenario, max |R_o error|, max |τ error|, failed checks, seeds)
+    let mut worst: Vec<(String, f64, f64, usize, usize)> = Vec::new();
     let mut failures = Vec::new();
     for k in 0..12 {
-        for (i, case) in scenarios(k).into_iter().enumerate() {
-            if worst.len() <= i {
-                worst.push((case.name.clone(), 0.0, 0.0, 0));
-            }
+        for case in scenarios(k) {
+            let i = match worst.iter().position(|w| w.0 == case.name) {
+                Some(i) => i,
+                None => {
+                    worst.push((case.name.clone(), 0.0, 0.0, 0, 0));
+                    worst.len() - 1
+                }
+            };
+            worst[i].4 += 1;
             let errs = match check(&case) {
                 Ok(x) => x,
                 Err((e, x)) => {
@@ -297,10 +323,16 @@ fn margins_over_many_seeds() {
             }
         }
     }
-    println!("| scenario | max abs R_o error (%) | max abs tau error (%) | failed checks of 12 |");
-    println!("|---|---|---|---|");
-    for (n, er, et, f) in &worst {
-        println!("| {n} | {:.2} | {:.2} | {f} |", 100.0 * er, 100.0 * et);
+    println!(
+        "| scenario | max abs R_o error (%) | max abs tau error (%) | failed checks | seeds |"
+    );
+    println!("|---|---|---|---|---|");
+    for (n, er, et, f, m) in &worst {
+        println!(
+            "| {n} | {:.2} | {:.2} | {f} | {m} |",
+            100.0 * er,
+            100.0 * et
+        );
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -3,16 +3,20 @@
 //! shape mix (69 % elongated clumps + satellite clumps), rain-inserted into a periodic box over a
 //! floor and run for the same number of steps while they fall and pack.
 //!
-//! `cargo run --release -p dem --example clump_bench -- [BODIES] [STEPS] [THREADS]`
-//! (defaults 5000, 3000, 1). Prints one line per case (`key=value`) and the ratios: cost per
-//! body-step and per simulated second (the GA members are smaller, so the time step is too).
+//! `cargo run --release -p dem --example clump_bench -- [BODIES] [STEPS] [THREADS] [WARMUP] [REPEATS]`
+//! (defaults 5000, 2000, 1, 12000, 2). The bodies are thrown down at 1 m/s from a rain at 30 %
+//! solid fraction and run WARMUP steps until they are packed on the floor (in contact, as in a
+//! pile or a spread layer); then STEPS steps are timed on a copy, REPEATS times per case, the
+//! cases alternating (the machine may be shared: the fastest repeat is kept). Prints one line per
+//! case (`key=value`, with the stage times) and the ratios: cost per body-step and per simulated
+//! second (the GA satellites are smaller, so the time step is too).
 
 use dem::powder::shape::ShapeDistribution;
 use dem::powder::{insert, Powder};
 use dem::prelude::*;
 use rand::SeedableRng;
 
-fn case(spheres_only: bool, bodies: usize, steps: u64) -> (f64, f64, usize, usize, f64) {
+fn build(spheres_only: bool, bodies: usize, warmup: u64) -> World {
     let mut powder = Powder::preset("ga").expect("GA preset");
     if spheres_only {
         powder.shape = ShapeDistribution::spheres();
@@ -30,10 +34,10 @@ fn case(spheres_only: bool, bodies: usize, steps: u64) -> (f64, f64, usize, usiz
     let side = ((bodies as f64) / 4.0).sqrt() * 80e-6;
     let mut opts = insert::RainOptions::new(insert::Region {
         min: [0.0, 0.0, 0.0],
-        max: [side, side, 0.5e-3],
+        max: [side, side, 0.3e-3],
     });
-    opts.velocity = [0.0, 0.0, -0.2];
-    opts.fill_fraction = 0.25;
+    opts.velocity = [0.0, 0.0, -1.0];
+    opts.fill_fraction = 0.3;
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(8);
     let placed = insert::rain(&templates, &draws, &opts, &mut rng).expect("rain");
     assert!(placed.not_placed.is_empty(), "no room for every body");
@@ -57,45 +61,68 @@ fn case(spheres_only: bool, bodies: usize, steps: u64) -> (f64, f64, usize, usiz
     b.insertion(m, &placed, &templates);
     b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], m));
     let mut w = b.build().expect("world");
-    // warm-up (first contacts, list builds), then the timed steps
-    for _ in 0..200 {
+    for _ in 0..warmup {
         w.step().expect("stable");
     }
+    w
+}
+
+/// Times `steps` steps on a copy of the packed world: (wall s, stage times).
+fn time(w: &World, steps: u64) -> (f64, dem::world::StageTimes) {
+    let mut w = w.clone();
+    w.times = Default::default();
     let t0 = std::time::Instant::now();
     for _ in 0..steps {
         w.step().expect("stable");
     }
-    let wall = t0.elapsed().as_secs_f64();
-    (
-        wall,
-        w.dt,
-        w.spheres.len(),
-        w.clumps.len(),
-        w.coordination(),
-    )
+    (t0.elapsed().as_secs_f64(), w.times)
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let bodies: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(5000);
-    let steps: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3000);
-    let threads: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let arg = |k: usize, d: u64| -> u64 { args.get(k).and_then(|s| s.parse().ok()).unwrap_or(d) };
+    let bodies = arg(1, 5000) as usize;
+    let steps = arg(2, 2000);
+    let threads = arg(3, 1) as usize;
+    let warmup = arg(4, 12000);
+    let repeats = arg(5, 2) as usize;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .expect("thread pool");
     pool.install(|| {
+        let worlds: Vec<(&str, World)> = [("spheres", true), ("ga_shape_mix", false)]
+            .into_iter()
+            .map(|(name, only)| (name, build(only, bodies, warmup)))
+            .collect();
+        let mut best = vec![(f64::INFINITY, dem::world::StageTimes::default()); 2];
+        for _ in 0..repeats {
+            for (k, (_, w)) in worlds.iter().enumerate() {
+                let t = time(w, steps);
+                if t.0 < best[k].0 {
+                    best[k] = t;
+                }
+            }
+        }
         let mut res = Vec::new();
-        for (name, spheres_only) in [("spheres", true), ("ga_shape_mix", false)] {
-            let (wall, dt, n_spheres, n_clumps, z) = case(spheres_only, bodies, steps);
+        for (k, (name, w)) in worlds.iter().enumerate() {
+            let (wall, st) = best[k];
             let per = wall / (bodies as f64 * steps as f64);
             println!(
-                "case={name} bodies={bodies} spheres={n_spheres} clumps={n_clumps} threads={threads} steps={steps} dt_s={dt:.4e} wall_s={wall:.3} us_per_body_step={:.4} body_steps_per_s={:.4e} sphere_steps_per_s={:.4e} mean_coordination={z:.3}",
+                "case={name} bodies={bodies} spheres={} clumps={} threads={threads} steps={steps} dt_s={:.4e} wall_s={wall:.3} us_per_body_step={:.4} body_steps_per_s={:.4e} sphere_steps_per_s={:.4e} mean_coordination={:.3} stage_s: integrate={:.3} neighbor={:.3} pairs={:.3} walls={:.3}",
+                w.spheres.len(),
+                w.clumps.len(),
+                w.dt,
                 per * 1e6,
                 1.0 / per,
-                n_spheres as f64 * steps as f64 / wall
+                w.spheres.len() as f64 * steps as f64 / wall,
+                w.coordination(),
+                st.integrate,
+                st.neighbor,
+                st.pairs,
+                st.walls
             );
-            res.push((per, dt));
+            res.push((per, w.dt));
         }
         let (s, g) = (res[0], res[1]);
         println!(

@@ -90,7 +90,7 @@ pub fn synthetic_measurements(
         let Some(v) = mean.get(o) else { continue };
         let (u, assumed, why) = uncertainty_for(uncertainties, &declared.powder.name, o);
         let sd = scatter.get(o).unwrap_or(0.0);
-        let mut rng = SplitMix64::derived(seed ^ 0x5EED_0F_DA7A, o as u64 + 101);
+        let mut rng = SplitMix64::derived(seed ^ 0x005E_ED0F_DA7A, o as u64 + 101);
         out.push(MeasuredValue {
             powder: declared.powder.name.clone(),
             observable: o,

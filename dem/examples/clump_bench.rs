@@ -3,10 +3,10 @@
 //! shape mix (69 % elongated clumps + satellite clumps), rain-inserted into a periodic box over a
 //! floor and run for the same number of steps while they fall and pack.
 //!
-//! `cargo run --release -p dem --example clump_bench -- [BODIES] [STEPS] [THREADS] [WARMUP] [REPEATS]`
-//! (defaults 5000, 2000, 1, 12000, 2). The bodies are thrown down at 1 m/s from a rain at 30 %
-//! solid fraction and run WARMUP steps until they are packed on the floor (in contact, as in a
-//! pile or a spread layer); then STEPS steps are timed on a copy, REPEATS times per case, the
+//! `cargo run --release -p dem --example clump_bench -- [BODIES] [STEPS] [THREADS] [WARMUP_US] [REPEATS]`
+//! (defaults 5000, 2000, 1, 1200, 2). The bodies are thrown down at 0.4 m/s from a rain at 30 %
+//! solid fraction and run WARMUP_US µs of simulated time until they are packed on the floor (in
+//! contact, as in a pile or a spread layer); then STEPS steps are timed on a copy, REPEATS times per case, the
 //! cases alternating (the machine may be shared: the fastest repeat is kept). Prints one line per
 //! case (`key=value`, with the stage times) and the ratios: cost per body-step and per simulated
 //! second (the GA satellites are smaller, so the time step is too).
@@ -16,7 +16,7 @@ use dem::powder::{insert, Powder};
 use dem::prelude::*;
 use rand::SeedableRng;
 
-fn build(spheres_only: bool, bodies: usize, warmup: u64) -> World {
+fn build(spheres_only: bool, bodies: usize, warmup_s: f64) -> World {
     let mut powder = Powder::preset("ga").expect("GA preset");
     if spheres_only {
         powder.shape = ShapeDistribution::spheres();
@@ -36,7 +36,7 @@ fn build(spheres_only: bool, bodies: usize, warmup: u64) -> World {
         min: [0.0, 0.0, 0.0],
         max: [side, side, 0.3e-3],
     });
-    opts.velocity = [0.0, 0.0, -1.0];
+    opts.velocity = [0.0, 0.0, -0.4];
     opts.fill_fraction = 0.3;
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(8);
     let placed = insert::rain(&templates, &draws, &opts, &mut rng).expect("rain");
@@ -61,7 +61,7 @@ fn build(spheres_only: bool, bodies: usize, warmup: u64) -> World {
     b.insertion(m, &placed, &templates);
     b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], m));
     let mut w = b.build().expect("world");
-    for _ in 0..warmup {
+    while w.time < warmup_s {
         w.step().expect("stable");
     }
     w
@@ -84,7 +84,7 @@ fn main() {
     let bodies = arg(1, 5000) as usize;
     let steps = arg(2, 2000);
     let threads = arg(3, 1) as usize;
-    let warmup = arg(4, 12000);
+    let warmup_s = arg(4, 1200) as f64 * 1e-6;
     let repeats = arg(5, 2) as usize;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -93,7 +93,7 @@ fn main() {
     pool.install(|| {
         let worlds: Vec<(&str, World)> = [("spheres", true), ("ga_shape_mix", false)]
             .into_iter()
-            .map(|(name, only)| (name, build(only, bodies, warmup)))
+            .map(|(name, only)| (name, build(only, bodies, warmup_s)))
             .collect();
         let mut best = vec![(f64::INFINITY, dem::world::StageTimes::default()); 2];
         for _ in 0..repeats {

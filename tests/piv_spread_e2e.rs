@@ -162,6 +162,28 @@ fn compare_sim_errors_name_the_file() {
         "{err}"
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
+    // A camera of another frame size.
+    let other = dir.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(
+        other.join("camera.toml"),
+        "um_per_px = 5\ndt_s = 2e-4\norigin_x_m = 0\norigin_z_m = 6.4e-4\nwidth_px = 80\nheight_px = 64\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(&[
+        "piv",
+        img.to_str().unwrap(),
+        img2.to_str().unwrap(),
+        "--calibration",
+        cal.to_str().unwrap(),
+        "--compare-sim",
+        other.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("camera.toml") && err.contains("80x64"),
+        "{err}"
+    );
     // Without a calibration in m/s the comparison is refused.
     let (code, _, err) = run(&[
         "piv",

@@ -351,7 +351,7 @@ impl SimFrames {
     /// The particle table of a frame: `DIR/<frame stem>.csv`.
     fn table(&self, frame: &Path) -> Result<ParticleTable, CliError> {
         let stem = frame.file_stem().unwrap_or_default();
-        let p = self.dir.join(stem).with_extension("csv");
+        let p = self.dir.join(format!("{}.csv", stem.to_string_lossy()));
         ParticleTable::read(&p).map_err(|e| CliError::input(format!("--compare-sim: {e}")))
     }
 
@@ -361,11 +361,21 @@ impl SimFrames {
         pb: &Path,
         field: &VectorField,
         scale: f64,
+        frame_size: (usize, usize),
     ) -> Result<Comparison, CliError> {
-        let (ta, tb) = (self.table(pa)?, self.table(pb)?);
-        if (self.camera.camera.width, self.camera.camera.height) == (0, 0) {
-            return Err(CliError::input("--compare-sim: empty camera"));
+        let cam = &self.camera.camera;
+        if (cam.width, cam.height) != frame_size {
+            return Err(CliError::input(format!(
+                "{}: frame is {}x{} px but {}/camera.toml describes {}x{} px",
+                pa.display(),
+                frame_size.0,
+                frame_size.1,
+                self.dir.display(),
+                cam.width,
+                cam.height
+            )));
         }
+        let (ta, tb) = (self.table(pa)?, self.table(pb)?);
         let err = |e: ::piv::PivError| CliError::input(format!("--compare-sim: {e}"));
         let reference = truth::reference_field(
             &ta,
@@ -670,7 +680,7 @@ pub fn run(a: Args) -> CliResult {
             None
         };
         let comparison = match &sim {
-            Some(sf) => Some(sf.compare(pa, pb, &field, scale)?),
+            Some(sf) => Some(sf.compare(pa, pb, &field, scale, (ia.width, ia.height))?),
             None => None,
         };
         let r = PairResult {

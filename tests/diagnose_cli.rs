@@ -156,3 +156,37 @@ fn bad_input() {
         assert!(e.contains(frag) && e.trim_end().lines().count() == 1, "{e}");
     }
 }
+
+/// A stray capacitance of twice the oxide's across a PREP cell, on the paper's 1 Hz–2 MHz
+/// sweep: named, but R_o and τ are not identifiable there (σ(R_o) ≈ 6 %, docs/impedance.md),
+/// and the text report says so; the dummy cell Circuit3 (a well-determined lead L) gets no note.
+#[test]
+fn weakly_determined_oxide_is_flagged() {
+    use impedance::synth::{log_frequencies, spectrum};
+    let (rm, ro, tau) = (472.7, 569.2, 0.12e-6);
+    let c = impedance::Circuit::parse("p(R0-p(R1,C1),C2)").unwrap();
+    let f = log_frequencies(1.0, 2e6, 10);
+    let s = spectrum(
+        &c,
+        &[rm, ro, tau / ro, 2.0 * tau / ro],
+        &f,
+        0.003,
+        28,
+        "prep",
+    );
+    let mut t = String::from("f_Hz,Zre_ohm,Zim_ohm\n");
+    for (f, z) in s.freq.iter().zip(&s.z) {
+        t.push_str(&format!("{f:.9e},{:.12e},{:.12e}\n", z.re, z.im));
+    }
+    let dir = std::env::temp_dir().join(format!("tribospread-diag-weak-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("prep_stray.csv");
+    std::fs::write(&p, t).unwrap();
+    let o = run(&["diagnose", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("parallel_capacitance"), "{out}");
+    assert!(out.contains("weakly determined"), "{out}");
+    let o = run(&["diagnose", &shared("impedancepy__Circuit3_EIS_1.z")]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("weakly determined"));
+}

@@ -89,6 +89,9 @@ pub(crate) fn diagnosis_json(file: &str, d: &Diagnosis) -> Value {
     })
 }
 
+/// Relative standard error of R_o or τ above which the report says they are weakly determined.
+const WEAK: f64 = 0.05;
+
 /// The readable report.
 fn text(file: &str, d: &Diagnosis) -> String {
     let mut t = format!(
@@ -145,6 +148,16 @@ fn text(file: &str, d: &Diagnosis) -> String {
                 b.tau_stderr_s,
                 100.0 * b.tau_stderr_s / b.tau_s
             ));
+        }
+        if let Some(b) = now {
+            let worst = (b.r_stderr_ohm / b.r_ohm).max(b.tau_stderr_s / b.tau_s);
+            if worst.is_nan() || worst > WEAK {
+                t.push_str(&format!(
+                    "  note: R_o and tau are weakly determined by these data after this step (standard error {:.1} % > {:.0} %): the new element trades off against the oxide's\n",
+                    100.0 * worst,
+                    100.0 * WEAK
+                ));
+            }
         }
         if now.is_some() {
             prev = now;

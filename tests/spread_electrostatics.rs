@@ -13,7 +13,9 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tribospread"))
 }
 
-const SMALL: &str = "preset = \"prep\"\nscale = \"quick\"\n[domain]\nwidth_m = 0.4e-3\ntravel_m = 1.0e-3\n\
+// Spheres only (`powder.shape`): these tests are about charge and bridges; in a channel only
+// 0.4 mm wide a clump can jam under the blade edge and trip the engine's overlap guard.
+const SMALL: &str = "preset = \"prep\"\nscale = \"quick\"\n[powder]\nshape = \"spheres\"\n[domain]\nwidth_m = 0.4e-3\ntravel_m = 1.0e-3\n\
 pile_length_m = 0.8e-3\npile_height_m = 0.8e-3\npile_particles = 300\nsettle_time_s = 0.005\nframes = 2\n\
 [measure]\nmass_flow_bin_s = 1e-3\n";
 

@@ -108,12 +108,15 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
     notes.push(
         "the engine holds one particle-wall contact potential: glass-wall contacts charge with the same V_c as the steel plate and blade".into(),
     );
-    notes.push("not modelled: images in the blade, polarisation of the glass walls, the far field beyond the cutoff (engine)".into());
+    notes.push("images: in the grounded plate throughout, and in the grounded blade's leading face (a plane, the engine's corner images) while it moves; not modelled: polarisation of the glass walls, the far field beyond the cutoff (engine)".into());
     world
         .enable_charge(model.clone())
         .map_err(|e| format!("electrostatics: {e}"))?;
+    // While the pile settles the blade is at rest and has no leading face for the engine's
+    // blade images: none until the blade moves ([`start_blade_images`]).
     let mut field = FieldSpec {
         image_plane: Some("plate".into()),
+        image_blade: Some(String::new()),
         ..FieldSpec::default()
     };
     if let Some(k) = c.field_cutoff_diameters {
@@ -149,6 +152,20 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
         dc_resistivity_ohm_m: rho,
         notes,
     })
+}
+
+/// Once the blade moves: the field stage again with images in the grounded blade's leading
+/// face (the engine's default for a grounded, moving blade named "blade").
+pub fn start_blade_images(world: &mut World, setup: &mut Setup) -> Result<(), String> {
+    let field = FieldSpec {
+        image_blade: None,
+        ..setup.field.clone()
+    };
+    world
+        .enable_field(field.clone())
+        .map_err(|e| format!("electrostatics (blade images): {e}"))?;
+    setup.field = field;
+    Ok(())
 }
 
 /// Quantiles of a sample.

@@ -441,7 +441,7 @@ pub fn run_with(
     }
     let mut world = b.build()?;
     let blade_index = 1;
-    let electro = if es_on {
+    let mut electro = if es_on {
         Some(electrostatics::enable(&mut world, spec)?)
     } else {
         None
@@ -492,6 +492,9 @@ pub fn run_with(
     let t_s = world.time;
     let vb = q.blade_speed_m_s;
     set_blade(&mut world, blade_index, &blade, q.gap_m, vb, t_s);
+    if let Some(setup) = electro.as_mut() {
+        electrostatics::start_blade_images(&mut world, setup)?;
+    }
     let blade_rear = |t: f64| blade.x_rear0 + vb * (t - t_s).max(0.0);
     let sample_every = ((g.sample_interval_s / dt).round() as u64).max(1);
     let sample_dt = sample_every as f64 * dt;

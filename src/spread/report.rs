@@ -194,6 +194,7 @@ fn electro_json(e: &super::electrostatics::ElectrostaticsReport) -> Value {
         "field_cutoff_m": st.cutoff_m,
         "field_update_every_steps": st.field.update_every,
         "field_image_plane": st.field.image_plane,
+        "field_image_blade": st.field.image_blade.clone().unwrap_or_else(|| "blade (while it moves)".into()),
         "field_updates": e.field_updates,
         "charge_stage_s": e.charge_stage_s,
         "field_stage_s": e.field_stage_s,

@@ -12,6 +12,10 @@ use super::{CliError, CliResult};
 
 /// Predict from the model what a different oxide thickness would do.
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Examples:\n  tribospread predict oxide --powder prep --thickness 5,10,15,20,25,30\n  \
+tribospread predict oxide --powder ga --thickness 10,20 --json --plot oxide.png"
+)]
 pub struct Args {
     #[command(subcommand)]
     pub what: What,

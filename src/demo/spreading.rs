@@ -28,7 +28,8 @@ pub fn run(d: &mut Demo) -> Result<(), String> {
          stainless blade at 50 mm/s with a 300 µm gap, glass side walls, softened modulus (stated in each \
          run's `summary.json`). The quick scale is meant to exercise every measurement in about a minute, \
          not to be held against the paper: the domain is only a few particles wide. Definitions of every \
-         measurement are in docs/spreading.md.\n\n\
+         measurement are in docs/spreading.md. The demo runs spheres (`powder.shape = \"spheres\"`): \
+         the presets' clump shapes cost 2-3x more and jam GA at this scale's softened modulus.\n\n\
          | powder | particles | packing ρ_PB (%) [paper exp.] | Sa (µm) [paper exp.] | mass flow mean ± sd (µg/bin) | \
          F_c-90 (µN) [paper sim.] | avalanche angle (°) | run time (s) | outputs |\n|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -37,6 +38,10 @@ pub fn run(d: &mut Demo) -> Result<(), String> {
         d.progress(&format!("spreading: {name}, quick scale (about a minute)"));
         let mut spec = SpreadSpec::preset(name).map_err(|e| e.0)?;
         spec.scale = Scale::Quick;
+        // Spheres in the demo: multi-sphere clumps (the presets' default) make each run 2-3x
+        // slower, and at the quick scale's 5 MPa a GA clump jams under the blade edge and trips
+        // the engine's overlap guard (docs/spreading.md, "Measured").
+        spec.powder.shape = "spheres".into();
         let dir = d.path(&format!("spread_{name}"));
         let outcome = spread::run_with(&spec, &spread::RunOptions::default(), &mut |_| {});
         let (pp, psa, pfc) = paper(name);

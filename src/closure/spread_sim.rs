@@ -17,9 +17,10 @@
 //! * `capillary_bridges` RH: `[capillary] relative_humidity` (the engine's Willett bridge with
 //!   the Kelvin volume), contact angle of the declared model, asperity gap = its rms roughness
 //!   (as in the surrogate); the engine admits RH ≤ 0.95, higher strengths fail and are dropped;
-//! * `shape` is refused with the reason (the engine replaces every shape distribution by
-//!   spheres, so `powder.elongated_fraction` has no effect yet); the loop reports it as
-//!   unavailable.
+//! * the declared shape, and `shape` f: the powder's own shape distribution (the preset's
+//!   multi-sphere clump classes, `data/powders/<name>.toml`) with its elongated classes
+//!   re-weighted to the number fraction f (`powder.elongated_fraction`); f = 0 runs spheres
+//!   (the declared model of the paper's powders: a round powder).
 //!
 //! Observables: packing density (eq 3), Sa (eq 4), the avalanche angle of the pile during
 //! spreading, mass flow through RoI-v (mean and sd per bin), contact force in RoI-f (mean and
@@ -67,12 +68,9 @@ impl SpreadSimulator {
         spec.powder.sliding_friction = p.sliding_friction;
         spec.powder.rolling_friction = p.rolling_friction;
         spec.powder.surface_energy_j_m2 = declared_equivalent_surface_energy(p);
-        if p.elongated_fraction > 0.0 {
-            return Err(
-                "spread simulator: the engine integrates spheres only; a declared elongated fraction cannot be run".into()
-            );
-        }
-        spec.powder.shape = "spheres".into();
+        // the powder's own morphology (clump classes of the preset), re-weighted below
+        let shape_distribution = spec.powder.shape.clone();
+        let mut elongated = p.elongated_fraction;
         for e in &config.effects {
             match e.effect {
                 Effect::SurfaceEnergy => spec.powder.surface_energy_j_m2 = e.strength,
@@ -96,8 +94,21 @@ impl SpreadSimulator {
                     spec.capillary.contact_angle_deg = p.water_contact_angle_rad.to_degrees();
                     spec.capillary.asperity_m = p.roughness_rms_m;
                 }
-                Effect::Shape => return Err("spread simulator: the spreading engine replaces every shape distribution by spheres (no multi-sphere bodies yet), so an elongated fraction has no effect".into()),
+                Effect::Shape => elongated = e.strength,
             }
+        }
+        if elongated > 0.0 {
+            if shape_distribution == "spheres" {
+                return Err(format!(
+                    "spread simulator: the preset of powder '{}' has no shape distribution to give an elongated fraction {elongated}",
+                    p.name
+                ));
+            }
+            spec.powder.shape = shape_distribution;
+            spec.powder.elongated_fraction = Some(elongated);
+        } else {
+            spec.powder.shape = "spheres".into();
+            spec.powder.elongated_fraction = None;
         }
         spec.validate()?;
         Ok(spec)
@@ -179,7 +190,13 @@ mod tests {
         assert!(s
             .scenario(&c.with(Effect::CapillaryBridges, 0.99), 1)
             .is_err());
-        let e = s.scenario(&c.with(Effect::Shape, 0.3), 1).unwrap_err();
-        assert!(e.contains("spheres"), "{e}");
+        // shape: the powder's own clump classes re-weighted to the elongated fraction
+        let spec = s.scenario(&c.with(Effect::Shape, 0.3), 1).unwrap();
+        assert_ne!(spec.powder.shape, "spheres");
+        assert_eq!(spec.powder.elongated_fraction, Some(0.3));
+        let shapes =
+            crate::spread::powder::shapes(&spec.powder.shape, spec.powder.elongated_fraction)
+                .unwrap();
+        assert!((shapes.elongated_fraction() - 0.3).abs() < 1e-12);
     }
 }

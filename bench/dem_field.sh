@@ -9,7 +9,10 @@
 #   charge_field_k1     + charge + field (multipole) recomputed every step
 #   charge_direct_k1    + charge + field, direct sum, every step (the reference method)
 #   charge_direct_k50   + charge + field, direct sum, held 50 steps (the previous default)
-# Printed per case: particle-steps/s, the step cost relative to contact_only (cost_x), the same
+# Printed per case (best of REPEAT=3 runs): particle-steps/s, the step cost relative to
+# contact_only (cost_x), in_run_x = the case's stage timers summed over its own
+# contact + neighbour + integration timers (in_run_f: the same with the field stage only; the
+# steadiest figures on a loaded machine), the same
 # without the charge stage's timer (cost_x_no_charge: contact + field alone), and the stage
 # timers (s) of `dem run --json`. Last lines: default_cost_ratio=X (charge_field / contact_only)
 # and default_field_cost_ratio=Y (charge_field without its charge timer / contact_only).
@@ -41,23 +44,41 @@ base > "$OUT/contact_only.toml"
 { base; echo "$charge"; } > "$OUT/charge.toml"
 { base; echo "$charge"; field ""; } > "$OUT/charge_field.toml"
 { base; echo "$charge"; field "update_every = 1"; } > "$OUT/charge_field_k1.toml"
-{ base; echo "$charge"; field $'update_every = 1\nmethod = "direct"'; } > "$OUT/charge_direct_k1.toml"
+{ base | sed -e "s|^steps = .*|steps = 60|"; echo "$charge"; field $'update_every = 1\nmethod = "direct"'; } > "$OUT/charge_direct_k1.toml"
 { base; echo "$charge"; field $'update_every = 50\nmethod = "direct"'; } > "$OUT/charge_direct_k50.toml"
 
-run() { "$BIN" dem run "$1" --threads 1 --json --out "$OUT/run"; }
+# best of REPEAT runs (the fastest: on a shared machine the others were slowed by neighbours)
+REPEAT=${REPEAT:-3}
 summ='import json,sys
-d=json.load(sys.stdin); t=d["stage_time_s"]
-print(d["particle_steps_per_s"], d["wall_time_s"], t["contact"], t["neighbor"], t["integrate"], t["field"], t["charge"])'
-read -r ref w0 c0 n0 i0 f0 q0 < <(run "$OUT/contact_only.toml" | python3 -c "$summ")
-fmt='%-18s %14s %7s %8s %9s %9s %9s %9s %9s\n'
-printf "$fmt" case particle_steps_s cost_x cost_x_nc contact_s neigh_s integr_s field_s charge_s
-printf '%-18s %14.4g %7.3f %8.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n' contact_only "$ref" 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
+best=None
+for line in sys.stdin:
+    if not line.strip(): continue
+    d=json.loads(line); t=d["stage_time_s"]
+    row=(d["particle_steps_per_s"], d["wall_time_s"], t["contact"], t["neighbor"], t["integrate"], t["field"], t["charge"])
+    if best is None or row[0] > best[0]: best=row
+print(*best)'
+run() {
+  for _ in $(seq "$2"); do "$BIN" dem run "$1" --threads 1 --json --out "$OUT/run" | python3 -c 'import json,sys; print(json.dumps(json.load(sys.stdin)))'; done
+}
+read -r ref w0 c0 n0 i0 f0 q0 < <(run "$OUT/contact_only.toml" "$REPEAT" | python3 -c "$summ")
+fmt='%-18s %14s %7s %8s %7s %7s %9s %9s %9s %9s %9s\n'
+row='%-18s %14.4g %7.3f %8.3f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n'
+printf "$fmt" case particle_steps_s cost_x cost_x_nc in_run_x in_run_f contact_s neigh_s integr_s field_s charge_s
+printf "$row" contact_only "$ref" 1 1 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
 for c in charge charge_field charge_field_k1 charge_direct_k1 charge_direct_k50; do
-  read -r r w cc nn ii ff qq < <(run "$OUT/$c.toml" | python3 -c "$summ")
+  rep=$REPEAT; [ "$c" = charge_direct_k1 ] && rep=1   # ~100x slower: one run
+  read -r r w cc nn ii ff qq < <(run "$OUT/$c.toml" "$rep" | python3 -c "$summ")
   x=$(python3 -c "print($ref/$r)")
-  y=$(python3 -c "print(($w-$qq)/$w0)")
-  printf '%-18s %14.4g %7.3f %8.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n' "$c" "$r" "$x" "$y" "$cc" "$nn" "$ii" "$ff" "$qq"
-  if [ "$c" = charge_field ]; then dflt=$x; dflt_nc=$y; fi
+  # the same run without its charge-stage time, per particle-step, against contact_only
+  y=$(python3 -c "print(($w-$qq)/$w * $ref/$r)")
+  # within the same run (immune to the machine's load changing between runs): all stages over
+  # contact + neighbour + integration, and the same with the field stage only
+  ir=$(python3 -c "print(($cc+$nn+$ii+$ff+$qq)/($cc+$nn+$ii))")
+  irf=$(python3 -c "print(($cc+$nn+$ii+$ff)/($cc+$nn+$ii))")
+  printf "$row" "$c" "$r" "$x" "$y" "$ir" "$irf" "$cc" "$nn" "$ii" "$ff" "$qq"
+  if [ "$c" = charge_field ]; then dflt=$x; dflt_nc=$y; dflt_ir=$ir; dflt_irf=$irf; fi
 done
 echo "default_cost_ratio=$dflt"
 echo "default_field_cost_ratio=$dflt_nc"
+echo "default_in_run_ratio=$dflt_ir"
+echo "default_in_run_field_ratio=$dflt_irf"

@@ -35,8 +35,8 @@
 //! VTK frames as `charge_transferred_C` and `charge_contacts`.
 
 use crate::laws::charge::{
-    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area,
-    relax_to, self_capacitance, CondenserModel, Conductor, RelaxScratch, Sink,
+    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area, relax_to, self_capacitance,
+    CondenserModel, Conductor, RelaxScratch, Sink,
 };
 use crate::vec3::{dot, sub};
 use crate::world::World;

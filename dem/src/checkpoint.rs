@@ -77,7 +77,10 @@ mod tests {
         b.extend_from_slice(&1u32.to_le_bytes());
         b.extend_from_slice(&[0u8; 16]);
         let e = from_bytes(&b).unwrap_err();
-        assert!(e.contains("version 1 is older") && e.contains("version 2"), "{e}");
+        assert!(
+            e.contains("version 1 is older") && e.contains("version 2"),
+            "{e}"
+        );
         let e = from_bytes(b"NOTADEMFILE!").unwrap_err();
         assert!(e.contains("bad header"), "{e}");
     }

@@ -23,7 +23,7 @@
 //! **Cutoff and cost.** r_c = `cutoff_diameters` × the largest diameter (5 by default), clamped to
 //! half of every periodic length (minimum image). `method = "multipole"` (default, module
 //! `multipole`): exact sums over the 27 cells of width r_c/3 around the target and quadrupole
-//! expansions of the cells beyond (their cutoff applies to the cell centre), ≈ 12× cheaper than
+//! expansions of the cells beyond (their cutoff applies to the cell centre), 5–7× cheaper than
 //! the direct sum on the 10k peer bed, with an expansion error below 1 % median (measured in
 //! docs/charge-in-dem.md). `method = "direct"`: every source within r_c one by one, binned in
 //! cells of width ≥ r_c/2 (the reference). Either way every target sums its sources in a fixed
@@ -66,7 +66,7 @@ pub struct FieldSpec {
     /// wall named "plate" or "floor"; `""` = no images).
     pub image_plane: Option<String>,
     /// Name of a grounded blade whose leading face holds image charges (default: the blade
-    /// wall named "blade" when the charge stage grounds it; `""` = none).
+    /// wall named "blade" when the charge stage grounds it and it moves; `""` = none).
     pub image_blade: Option<String>,
     /// Coefficients of eq 10 for particles touching the image plane (conducting core: 1, 1, 1.5).
     pub feng_hays: FengHays,
@@ -176,6 +176,10 @@ pub struct FieldStage {
     cells: Cells,
     #[serde(skip)]
     grid: multipole::MultipoleGrid,
+    /// Neighbour-list builds when the particle ids were last compared (particles are
+    /// re-ordered only when the list is rebuilt).
+    #[serde(skip)]
+    builds_seen: u64,
 }
 
 /// Sources binned by cell, SoA.
@@ -259,6 +263,7 @@ impl FieldStage {
             time_s: 0.0,
             cells: Cells::default(),
             grid: multipole::MultipoleGrid::default(),
+            builds_seen: u64::MAX,
         })
     }
 
@@ -277,9 +282,16 @@ impl FieldStage {
             self.time_s += t0.elapsed().as_secs_f64();
             return;
         }
+        // re-ordered particles: compared only after a list rebuild (the only place they move)
+        let reordered = if self.builds_seen != world.nlist.builds {
+            self.builds_seen = world.nlist.builds;
+            self.ids != world.spheres.id
+        } else {
+            false
+        };
         let stale = self.e_others.len() != n
-            || self.ids != world.spheres.id
-            || world.step >= self.last_update + self.spec.update_every
+            || reordered
+            || world.step >= self.last_update.saturating_add(self.spec.update_every)
             || world.step < self.last_update;
         if stale {
             self.update(world);
@@ -568,10 +580,7 @@ fn field_of_others(
 
 /// The blade named by `image_blade` (or, by default, the blade wall named "blade" when the
 /// charge stage grounds it): (wall index, axis of its leading face, sign of the face normal).
-fn resolve_blade(
-    name: Option<&str>,
-    world: &World,
-) -> Result<Option<(usize, usize, f64)>, String> {
+fn resolve_blade(name: Option<&str>, world: &World) -> Result<Option<(usize, usize, f64)>, String> {
     let (name, explicit) = match name {
         Some("") => return Ok(None),
         Some(n) => (n, true),
@@ -607,6 +616,10 @@ fn resolve_blade(
         .max_by(|&a, &c| v[a].abs().total_cmp(&v[c].abs()))
         .unwrap_or(0);
     if v[axis] == 0.0 {
+        if !explicit {
+            // the default: a blade at rest has no leading face, so no images
+            return Ok(None);
+        }
         return Err(format!(
             "field.image_blade: blade `{name}` does not move, so it has no leading face to hold images (set image_blade = \"\")"
         ));

@@ -540,7 +540,7 @@ fn charge_and_field_are_independent_of_the_thread_count() {
 #[ignore]
 fn field_hold_error_table() {
     println!("update_every hold_steps median_rel_err p90_rel_err max_rel_err (of the electrostatic force)");
-    for &k in &[2u64, 10, 50] {
+    for &k in &[2u64, 10, 50, 100, 200] {
         let mut w = charged_cloud(300, 21);
         w.gravity = [0.0, 0.0, -9.81];
         for v in w.spheres.v.iter_mut() {
@@ -620,7 +620,10 @@ fn checkpoint_round_trip_with_charge_and_field_continues_bit_identically() {
         r.step().unwrap();
     }
     let (a, b) = (w.charge.as_ref().unwrap(), r.charge.as_ref().unwrap());
-    assert!(a.contacts.iter().sum::<u32>() > 0, "particles hit the plate");
+    assert!(
+        a.contacts.iter().sum::<u32>() > 0,
+        "particles hit the plate"
+    );
     assert!(a.to_ground_c != 0.0);
     assert_eq!(a.to_ground_c.to_bits(), b.to_ground_c.to_bits());
     assert_eq!(a.grounded_c, b.grounded_c);

@@ -61,7 +61,11 @@ fn a_charge_in_front_of_a_grounded_blade_feels_the_corner_images() {
             },
         );
         let fx = -k / (4.0 * d * d);
-        assert!((f[0] - fx).abs() < 1e-9 * fx.abs(), "{method:?}: {} vs {fx}", f[0]);
+        assert!(
+            (f[0] - fx).abs() < 1e-9 * fx.abs(),
+            "{method:?}: {} vs {fx}",
+            f[0]
+        );
         assert!(f[1].abs() < 1e-9 * fx.abs() && f[2].abs() < 1e-9 * fx.abs());
         // blade and floor: the three images of the corner
         let f = force(
@@ -75,8 +79,16 @@ fn a_charge_in_front_of_a_grounded_blade_feels_the_corner_images() {
         let r3 = (4.0 * d * d + 4.0 * h * h).powf(1.5);
         let fx = -k / (4.0 * d * d) + k * 2.0 * d / r3;
         let fz = -k / (4.0 * h * h) + k * 2.0 * h / r3;
-        assert!((f[0] - fx).abs() < 1e-9 * fx.abs(), "{method:?}: {} vs {fx}", f[0]);
-        assert!((f[2] - fz).abs() < 1e-9 * fz.abs(), "{method:?}: {} vs {fz}", f[2]);
+        assert!(
+            (f[0] - fx).abs() < 1e-9 * fx.abs(),
+            "{method:?}: {} vs {fx}",
+            f[0]
+        );
+        assert!(
+            (f[2] - fz).abs() < 1e-9 * fz.abs(),
+            "{method:?}: {} vs {fz}",
+            f[2]
+        );
     }
     // a charge below the blade's bottom edge (in the gap) has no blade image
     let f = force(
@@ -95,7 +107,10 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
     let w = world(150e-6, 300e-6, 150e-6);
     let mut a = w.clone();
     a.enable_field(FieldSpec::default()).unwrap();
-    assert!(a.field.as_ref().unwrap().blade.is_none(), "no charge stage: not grounded");
+    assert!(
+        a.field.as_ref().unwrap().blade.is_none(),
+        "no charge stage: not grounded"
+    );
     let e = w
         .clone()
         .enable_field(FieldSpec {
@@ -124,5 +139,21 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
     m.grounded = vec!["plate".into(), "blade".into()];
     g.enable_charge(m).unwrap();
     g.enable_field(FieldSpec::default()).unwrap();
-    assert!(g.field.as_ref().unwrap().blade.is_some(), "grounded blade holds images");
+    assert!(
+        g.field.as_ref().unwrap().blade.is_some(),
+        "grounded blade holds images"
+    );
+    // a blade at rest has no leading face: none by default, refused when named
+    if let dem::walls::WallShape::Blade(b) = &mut g.walls[1].shape {
+        b.velocity = [0.0; 3];
+    }
+    g.enable_field(FieldSpec::default()).unwrap();
+    assert!(g.field.as_ref().unwrap().blade.is_none());
+    let e = g
+        .enable_field(FieldSpec {
+            image_blade: Some("blade".into()),
+            ..FieldSpec::default()
+        })
+        .unwrap_err();
+    assert!(e.contains("does not move"), "{e}");
 }

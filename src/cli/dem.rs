@@ -213,9 +213,26 @@ fn summary_json(
         "stage_time_s": {
             "integrate": t.integrate,
             "neighbor": t.neighbor,
+            "contact": t.pairs + t.walls,
             "pairs": t.pairs,
             "walls": t.walls,
+            "field": w.field.as_ref().map(|f| f.time_s).unwrap_or(0.0),
+            "charge": w.charge.as_ref().map(|c| c.time_s).unwrap_or(0.0),
         },
+        "field": w.field.as_ref().map(|f| serde_json::json!({
+            "method": f.spec.method,
+            "cutoff_m": f.cutoff_m,
+            "update_every": f.spec.update_every,
+            "evaluations": f.updates,
+        })),
+        "charge": w.charge.as_ref().map(|c| serde_json::json!({
+            "total_charge_C": w.spheres.charge.iter().sum::<f64>(),
+            "to_ground_C": c.to_ground_c,
+            "to_walls_C": c.to_walls_c,
+            "to_gas_C": c.to_gas_c,
+            "relaxation_iterations": c.iterations,
+            "relaxation_solves": c.solves,
+        })),
         "out_dir": out.display().to_string(),
     })
 }

@@ -239,7 +239,9 @@ impl MultipoleGrid {
             self.width[k] = len[k] / self.dims[k] as f64;
             // cells whose centre can lie within r_c of a point of the target cell; never more
             // than the grid holds
-            let reach = (cutoff / self.width[k] + 0.5).floor().min(self.dims[k] as f64);
+            let reach = (cutoff / self.width[k] + 0.5)
+                .floor()
+                .min(self.dims[k] as f64);
             self.reach[k] = (reach as i64).max(1);
         }
         let total = self.dims[0] * self.dims[1] * self.dims[2];
@@ -561,7 +563,17 @@ impl MultipoleGrid {
         let sh = &self.sh[a..b];
         let m = sx.len();
         let (sy, sz, sq, sh) = (&sy[..m], &sz[..m], &sq[..m], &sh[..m]);
-        for k in 0..m {
+        let mut start = 0;
+        #[cfg(target_arch = "x86_64")]
+        if !MIN_IMAGE {
+            // two sources per instruction (SSE2 is part of every x86-64); the tail below
+            let e = sse2::near_pairs::<IMAGES>(sx, sy, sz, sq, sh, x0, rc2, nrm);
+            ex = e[0];
+            ey = e[1];
+            ez = e[2];
+            start = m - m % 2;
+        }
+        for k in start..m {
             let mut dx = x0[0] - sx[k];
             let mut dy = x0[1] - sy[k];
             let mut dz = x0[2] - sz[k];
@@ -604,6 +616,91 @@ impl MultipoleGrid {
             }
         }
         [ex, ey, ez]
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use crate::laws::COULOMB_K;
+    use crate::vec3::Vec3;
+    use std::arch::x86_64::*;
+
+    /// The near-field sum of [`super::MultipoleGrid::near_sum`] over the sources 0..2⌊m/2⌋,
+    /// two at a time (same terms and masks; lanes summed at the end, a fixed order).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn near_pairs<const IMAGES: bool>(
+        sx: &[f64],
+        sy: &[f64],
+        sz: &[f64],
+        sq: &[f64],
+        sh: &[f64],
+        x0: Vec3,
+        rc2: f64,
+        nrm: Vec3,
+    ) -> Vec3 {
+        let m = sx.len();
+        assert!(sy.len() == m && sz.len() == m && sq.len() == m && sh.len() == m);
+        // SAFETY: SSE2 is in the x86-64 baseline; every load reads k, k + 1 < m (checked above).
+        unsafe {
+            let xi = _mm_set1_pd(x0[0]);
+            let yi = _mm_set1_pd(x0[1]);
+            let zi = _mm_set1_pd(x0[2]);
+            let rc = _mm_set1_pd(rc2);
+            let zero = _mm_setzero_pd();
+            let one = _mm_set1_pd(1.0);
+            let kc = _mm_set1_pd(COULOMB_K);
+            let two = _mm_set1_pd(2.0);
+            let (n0, n1, n2) = (
+                _mm_set1_pd(nrm[0]),
+                _mm_set1_pd(nrm[1]),
+                _mm_set1_pd(nrm[2]),
+            );
+            let (mut ex, mut ey, mut ez) = (zero, zero, zero);
+            let mut k = 0;
+            while k + 1 < m {
+                let dx = _mm_sub_pd(xi, _mm_loadu_pd(sx.as_ptr().add(k)));
+                let dy = _mm_sub_pd(yi, _mm_loadu_pd(sy.as_ptr().add(k)));
+                let dz = _mm_sub_pd(zi, _mm_loadu_pd(sz.as_ptr().add(k)));
+                let r2 = _mm_add_pd(
+                    _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
+                    _mm_mul_pd(dz, dz),
+                );
+                let on = _mm_and_pd(_mm_cmple_pd(r2, rc), _mm_cmpgt_pd(r2, zero));
+                let off = _mm_andnot_pd(on, one);
+                let qk = _mm_and_pd(on, _mm_mul_pd(kc, _mm_loadu_pd(sq.as_ptr().add(k))));
+                let r2s = _mm_add_pd(r2, off);
+                let s = _mm_div_pd(qk, _mm_mul_pd(r2s, _mm_sqrt_pd(r2s)));
+                ex = _mm_add_pd(ex, _mm_mul_pd(s, dx));
+                ey = _mm_add_pd(ey, _mm_mul_pd(s, dy));
+                ez = _mm_add_pd(ez, _mm_mul_pd(s, dz));
+                if IMAGES {
+                    let t = _mm_mul_pd(two, _mm_loadu_pd(sh.as_ptr().add(k)));
+                    let mx = _mm_add_pd(dx, _mm_mul_pd(t, n0));
+                    let my = _mm_add_pd(dy, _mm_mul_pd(t, n1));
+                    let mz = _mm_add_pd(dz, _mm_mul_pd(t, n2));
+                    let m2 = _mm_add_pd(
+                        _mm_add_pd(
+                            _mm_add_pd(_mm_mul_pd(mx, mx), _mm_mul_pd(my, my)),
+                            _mm_mul_pd(mz, mz),
+                        ),
+                        off,
+                    );
+                    let si = _mm_div_pd(qk, _mm_mul_pd(m2, _mm_sqrt_pd(m2)));
+                    ex = _mm_sub_pd(ex, _mm_mul_pd(si, mx));
+                    ey = _mm_sub_pd(ey, _mm_mul_pd(si, my));
+                    ez = _mm_sub_pd(ez, _mm_mul_pd(si, mz));
+                }
+                k += 2;
+            }
+            let mut a = [0.0f64; 2];
+            let mut b = [0.0f64; 2];
+            let mut c = [0.0f64; 2];
+            _mm_storeu_pd(a.as_mut_ptr(), ex);
+            _mm_storeu_pd(b.as_mut_ptr(), ey);
+            _mm_storeu_pd(c.as_mut_ptr(), ez);
+            [a[0] + a[1], b[0] + b[1], c[0] + c[1]]
+        }
     }
 }
 

@@ -123,7 +123,12 @@ fn contact_quantities_match_closed_forms() {
         ) < 1e-6
     );
     let (rho, rad) = (7970.0, 50e-6);
-    assert!(rel(f(&row["breakdown_q_per_m_C_per_kg"]), 3.0 * EPS0 * 3e6 / (rho * rad)) < 1e-6);
+    assert!(
+        rel(
+            f(&row["breakdown_q_per_m_C_per_kg"]),
+            3.0 * EPS0 * 3e6 / (rho * rad)
+        ) < 1e-6
+    );
     let sat = 3.0 * EPS0 * 0.5 / (rho * rad * rad);
     assert!(rel(f(&row["saturation_q_per_m_C_per_kg"]), sat) < 1e-6);
     // repeated contacts never exceed the condenser saturation
@@ -189,7 +194,10 @@ fn bad_input_exits_2_with_one_line() {
     }
     let out = run(&["predict", "oxide", "--powder", "nosuch", "--thickness", "5"]);
     assert_eq!(out.status.code(), Some(2));
-    assert_eq!(String::from_utf8_lossy(&out.stderr).trim().lines().count(), 1);
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim().lines().count(),
+        1
+    );
     let out = run(&["predict", "oxide", "--thickness", "5", "--diameter", "-1"]);
     assert_eq!(out.status.code(), Some(2));
 }

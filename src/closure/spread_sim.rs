@@ -75,7 +75,11 @@ impl SpreadSimulator {
             match e.effect {
                 Effect::SurfaceEnergy => spec.powder.surface_energy_j_m2 = e.strength,
                 Effect::Friction => {
-                    let ratio = if p.sliding_friction > 0.0 { p.rolling_friction / p.sliding_friction } else { 0.0 };
+                    let ratio = if p.sliding_friction > 0.0 {
+                        p.rolling_friction / p.sliding_friction
+                    } else {
+                        0.0
+                    };
                     spec.powder.sliding_friction = e.strength;
                     spec.powder.rolling_friction = ratio * e.strength;
                 }

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use dem::measure::{surface::HeightMap, Snapshot};
-use piv::plot::viridis;
+use figure::colormap::{diverging, viridis};
 use piv::regime::{Regime, RegimeMap};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -207,18 +207,6 @@ fn draw_side<DB: DrawingBackend>(
             .map_err(err)?;
     }
     Ok(())
-}
-
-/// Diverging colour: blue (t = −1) through white (0) to red (+1).
-fn diverging(t: f64) -> RGBColor {
-    let t = t.clamp(-1.0, 1.0);
-    let (r, g, b) = if t < 0.0 {
-        let a = -t;
-        (1.0 - 0.8 * a, 1.0 - 0.6 * a, 1.0 - 0.1 * a)
-    } else {
-        (1.0 - 0.1 * t, 1.0 - 0.8 * t, 1.0 - 0.8 * t)
-    };
-    RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }
 
 fn draw_charge<DB: DrawingBackend>(

@@ -51,7 +51,8 @@ csv_every = 50
     )
 }
 
-fn spectrum_fit_charge() -> PathBuf {
+/// `tag` keeps the files of tests that run at the same time apart.
+fn spectrum_fit_charge(tag: &str) -> PathBuf {
     // the paper's GA powder: R_m + R_o || C, 1 Hz - 2 MHz, 10 points per decade
     let (rm, ro, tau) = (483.2f64, 90152.7f64, 3.28e-6f64);
     let c = tau / ro;
@@ -69,11 +70,11 @@ fn spectrum_fit_charge() -> PathBuf {
             -ro * w * ro * c / d
         ));
     }
-    let spec = tmp("ga_spectrum.csv");
+    let spec = tmp(&format!("{tag}_ga_spectrum.csv"));
     std::fs::write(&spec, csv).unwrap();
-    let fit = tmp("ga_fit.json");
+    let fit = tmp(&format!("{tag}_ga_fit.json"));
     std::fs::write(&fit, stdout_ok(&["fit", spec.to_str().unwrap(), "--json"])).unwrap();
-    let charge = tmp("ga_charge.json");
+    let charge = tmp(&format!("{tag}_ga_charge.json"));
     std::fs::write(
         &charge,
         stdout_ok(&["charge", fit.to_str().unwrap(), "--powder", "ga", "--json"]),
@@ -82,9 +83,9 @@ fn spectrum_fit_charge() -> PathBuf {
     charge
 }
 
-fn bed() -> PathBuf {
+fn bed(tag: &str) -> PathBuf {
     // ids 1, 2 rest on the plate (1 nm overlap); ids 3, 4 float 5 radii up, far apart
-    let d = tmp("bed.data");
+    let d = tmp(&format!("{tag}_bed.data"));
     let rows = [
         (1, 5e-4, 5e-4, R - 1e-9),
         (2, 1.5e-3, 5e-4, R - 1e-9),
@@ -101,7 +102,7 @@ fn bed() -> PathBuf {
 
 #[test]
 fn particles_touching_the_grounded_plate_lose_their_charge_and_isolated_ones_keep_it() {
-    let charge = spectrum_fit_charge();
+    let charge = spectrum_fit_charge("plate");
     let v: serde_json::Value = serde_json::from_str(
         std::fs::read_to_string(&charge)
             .unwrap()
@@ -117,7 +118,7 @@ fn particles_touching_the_grounded_plate_lose_their_charge_and_isolated_ones_kee
         (g - 4.0 / 5710.5).abs() < 1e-9 * g,
         "the GA DC resistivity reaches the DEM: {g}"
     );
-    let data = bed();
+    let data = bed("plate");
     let scn = tmp("charge.toml");
     std::fs::write(&scn, scenario(&charge, &data, "")).unwrap();
     let out = tmp("run");
@@ -164,8 +165,8 @@ fn particles_touching_the_grounded_plate_lose_their_charge_and_isolated_ones_kee
 
 #[test]
 fn bad_charge_keys_are_one_line_errors() {
-    let charge = spectrum_fit_charge();
-    let data = bed();
+    let charge = spectrum_fit_charge("bad-keys");
+    let data = bed("bad-keys");
     let scn = tmp("bad.toml");
     std::fs::write(&scn, scenario(&charge, &data, "grounded = [\"blade\"]")).unwrap();
     let out = bin()

@@ -39,32 +39,32 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Run the whole chain on embedded default data and write a report with plots.
+    Demo(demo::Args),
     /// Fit an equivalent circuit to impedance spectra (no initial guess needed).
     Fit(fit::Args),
     /// Check a spectrum with the Lin-KK test.
     Validate(validate::Args),
-    /// Run the whole chain on embedded default data and write a report with plots.
-    Demo(demo::Args),
     /// Find the effect the declared circuit lacks, add it, and report the error before and after.
     Diagnose(diagnose::Args),
-    /// Run the powder-spreading scenario (blade, 300 um gap, 50 mm/s) and measure it as the paper did.
-    Spread(spread::Args),
-    /// Compare electrostatic with van der Waals cohesion per particle size for a powder.
-    Cohesion(cohesion::Args),
     /// Derive per-contact charging parameters of the oxide film from an impedance fit or given values.
     Charge(charge::Args),
+    /// Compare electrostatic with van der Waals cohesion per particle size for a powder.
+    Cohesion(cohesion::Args),
+    /// Sample a powder (size and multi-sphere shape distributions) and report D-values, elongated fraction and clumps.
+    Powder(powder::Args),
+    /// Run a DEM scenario (Hertz-Mindlin, rolling, DMT, vdW, charge and field, clumps; walls and blade): CSV, VTK, checkpoints, JSON summary.
+    Dem(dem::Args),
+    /// Run the powder-spreading scenario (blade, 300 um gap, 50 mm/s) and measure it as the paper did.
+    Spread(spread::Args),
+    /// Particle image velocimetry of frame pairs or sequences: vector fields, validation, regimes, pictures.
+    Piv(piv::Args),
     /// Close the loop on spreading observables: residual, missing effect, error before/after.
     Loop(loop_cmd::Args),
     /// Predict from the model what another oxide thickness would do to charge, cohesion and spreading.
     Predict(predict::Args),
     /// Run many simulations from a spec in parallel (rayon; MPI ranks with --features mpi), resumable.
     Sweep(sweep::Args),
-    /// Sample a powder (size and multi-sphere shape distributions) and report D-values, elongated fraction and clumps.
-    Powder(powder::Args),
-    /// Particle image velocimetry of frame pairs or sequences: vector fields, validation, regimes, pictures.
-    Piv(piv::Args),
-    /// Run a DEM scenario (Hertz-Mindlin, rolling, DMT; walls and blade): CSV, VTK, checkpoints, JSON summary.
-    Dem(dem::Args),
 }
 
 /// Parses the command line and runs one subcommand.

@@ -201,22 +201,7 @@ fn span(lo: f64, hi: f64) -> String {
 pub fn table(p: &Powder, plate: &Plate, diameters: &[f64]) -> CohesionTable {
     let rows: Vec<CohesionRow> = diameters.iter().map(|&d| row(p, plate, d)).collect();
     let (conclusion, notes) = conclude(p, &rows);
-    let mut assumptions = Vec::new();
-    for (k, q) in [
-        ("hamaker_j", &p.hamaker_j),
-        ("min_separation_m", &p.min_separation_m),
-        ("roughness_rms_m", &p.roughness_rms_m),
-        ("roughness_wavelength_m", &p.roughness_wavelength_m),
-        ("oxide_permittivity", &p.oxide_permittivity),
-        ("contact_potential_v", &p.contact_potential_v),
-        ("condenser_gap_m", &p.condenser_gap_m),
-        ("charging_efficiency", &p.charging_efficiency),
-        ("impact_speed_m_s", &p.impact_speed_m_s),
-    ] {
-        if q.assumed {
-            assumptions.push(format!("{k} = {} ({})", sig(q.value), q.source));
-        }
-    }
+    let assumptions = p.assumed_inputs();
     CohesionTable {
         powder: p.key.clone(),
         rows,

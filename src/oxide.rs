@@ -366,6 +366,26 @@ pub fn resolve_powder(arg: &str) -> Result<(Powder, Plate), String> {
 }
 
 impl Powder {
+    /// The cohesion and charging inputs that are assumed rather than measured, one line each
+    /// (`key = value (source)`), for the `assumptions` of every report built on this powder.
+    pub fn assumed_inputs(&self) -> Vec<String> {
+        [
+            ("hamaker_j", &self.hamaker_j),
+            ("min_separation_m", &self.min_separation_m),
+            ("roughness_rms_m", &self.roughness_rms_m),
+            ("roughness_wavelength_m", &self.roughness_wavelength_m),
+            ("oxide_permittivity", &self.oxide_permittivity),
+            ("contact_potential_v", &self.contact_potential_v),
+            ("condenser_gap_m", &self.condenser_gap_m),
+            ("charging_efficiency", &self.charging_efficiency),
+            ("impact_speed_m_s", &self.impact_speed_m_s),
+        ]
+        .into_iter()
+        .filter(|(_, q)| q.assumed)
+        .map(|(k, q)| format!("{k} = {} ({})", sig(q.value), q.source))
+        .collect()
+    }
+
     /// Effective modulus of two particles with the physical (unsoftened) modulus, Pa.
     pub fn e_eff_pair(&self) -> f64 {
         let (e, nu) = (self.youngs_modulus_pa.value, self.poisson_ratio.value);

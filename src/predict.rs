@@ -700,19 +700,7 @@ pub fn predict_oxide(
             sig(dia * 1e6)
         ),
     ];
-    for (k, q) in [
-        ("hamaker_j", &p.hamaker_j),
-        ("roughness_rms_m", &p.roughness_rms_m),
-        ("oxide_permittivity", &p.oxide_permittivity),
-        ("contact_potential_v", &p.contact_potential_v),
-        ("condenser_gap_m", &p.condenser_gap_m),
-        ("charging_efficiency", &p.charging_efficiency),
-        ("impact_speed_m_s", &p.impact_speed_m_s),
-    ] {
-        if q.assumed {
-            assumptions.push(format!("{k} = {} ({})", sig(q.value), q.source));
-        }
-    }
+    assumptions.extend(p.assumed_inputs());
     let conclusion = conclude(p, &rows, &crit, declared);
     let (presets, _) = oxide::presets();
     let law_powders = laws

@@ -121,27 +121,28 @@ fn side_extent(fr: &SideFrame) -> (f64, f64, f64) {
     (x0, x1.min(x0 + 8e-3), z1 * 1.05)
 }
 
-fn draw_side<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
+/// The side view's axes (x and z in mm over `extent` = (x0, x1, z1) m) with the blade drawn;
+/// returns the chart and the horizontal scale in pixels per metre.
+fn side_axes<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
     fr: &SideFrame,
-    v_max: f64,
-    forces: bool,
-) -> Res {
-    root.fill(&WHITE).map_err(err)?;
-    let (x0, x1, z1) = side_extent(fr);
+    title: String,
+    (x0, x1, z1): (f64, f64, f64),
+) -> Result<
+    (
+        ChartContext<
+            'a,
+            DB,
+            Cartesian2d<
+                plotters::coord::types::RangedCoordf64,
+                plotters::coord::types::RangedCoordf64,
+            >,
+        >,
+        f64,
+    ),
+    String,
+> {
     let (w_px, _) = root.dim_in_pixel();
-    let title = if forces {
-        format!(
-            "contact forces, t = {:.1} ms (width and colour: |F| / F_max)",
-            fr.t_s * 1e3
-        )
-    } else {
-        format!(
-            "side view coloured by speed, t = {:.1} ms (0 to {:.0} mm/s)",
-            fr.t_s * 1e3,
-            v_max * 1e3
-        )
-    };
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 16))
         .margin(10)
@@ -168,6 +169,30 @@ fn draw_side<DB: DrawingBackend>(
             RGBColor(150, 150, 160).filled(),
         )))
         .map_err(err)?;
+    Ok((chart, px_per_m))
+}
+
+fn draw_side<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fr: &SideFrame,
+    v_max: f64,
+    forces: bool,
+) -> Res {
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1, z1) = side_extent(fr);
+    let title = if forces {
+        format!(
+            "contact forces, t = {:.1} ms (width and colour: |F| / F_max)",
+            fr.t_s * 1e3
+        )
+    } else {
+        format!(
+            "side view coloured by speed, t = {:.1} ms (0 to {:.0} mm/s)",
+            fr.t_s * 1e3,
+            v_max * 1e3
+        )
+    };
+    let (mut chart, px_per_m) = side_axes(root, fr, title, (x0, x1, z1))?;
     if forces {
         let fmax = fr
             .contacts
@@ -216,7 +241,6 @@ fn draw_charge<DB: DrawingBackend>(
 ) -> Res {
     root.fill(&WHITE).map_err(err)?;
     let (x0, x1, z1) = side_extent(fr);
-    let (w_px, _) = root.dim_in_pixel();
     let mut abs: Vec<f64> = qm
         .iter()
         .map(|v| v.abs())
@@ -229,39 +253,13 @@ fn draw_charge<DB: DrawingBackend>(
         .copied()
         .unwrap_or(0.0)
         .max(1e-30);
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            format!(
-                "charge, t = {:.1} ms: q/m from -{:.2e} (blue) to +{:.2e} C/kg (red), 98th pct of |q/m|",
-                fr.t_s * 1e3,
-                scale,
-                scale
-            ),
-            ("sans-serif", 16),
-        )
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(x0 * 1e3..x1 * 1e3, 0f64..z1 * 1e3)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x [mm]")
-        .y_desc("z [mm]")
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(err)?;
-    let px_per_m = (w_px as f64 - 70.0) / (x1 - x0);
-    chart
-        .draw_series(std::iter::once(Rectangle::new(
-            [
-                (fr.blade[0] * 1e3, fr.blade[1] * 1e3),
-                (fr.blade[2] * 1e3, fr.blade[3].min(z1) * 1e3),
-            ],
-            RGBColor(150, 150, 160).filled(),
-        )))
-        .map_err(err)?;
+    let title = format!(
+        "charge, t = {:.1} ms: q/m from -{:.2e} (blue) to +{:.2e} C/kg (red), 98th pct of |q/m|",
+        fr.t_s * 1e3,
+        scale,
+        scale
+    );
+    let (mut chart, px_per_m) = side_axes(root, fr, title, (x0, x1, z1))?;
     let mut idx: Vec<usize> = (0..fr.spheres.len().min(qm.len()))
         .filter(|&i| {
             let s = &fr.spheres[i];

@@ -845,12 +845,7 @@ pub fn render_text(p: &OxidePrediction) -> String {
         "packing_% [68%]",
         "Sa_um [68%]"
     ));
-    let b = |x: &Band| format!("{} [{}, {}]", sig(x.value), sig(x.low68), sig(x.high68));
-    let f2 = |x: &Option<Band>| {
-        x.map_or("–".to_string(), |x| {
-            format!("{:.2} [{:.2}, {:.2}]", x.value, x.low68, x.high68)
-        })
-    };
+    let (b, f2) = (band_sig, band_2dp);
     for r in &p.rows {
         s.push_str(&format!(
             "{:>6} {:>22} {:>22} {:>11} {:>11} {:>22} {:>10} {:>20} {:>20} {:>20}{}\n",
@@ -887,17 +882,24 @@ pub fn render_text(p: &OxidePrediction) -> String {
     s
 }
 
+/// A band as `value [low68, high68]`, three significant digits.
+fn band_sig(x: &Band) -> String {
+    format!("{} [{}, {}]", sig(x.value), sig(x.low68), sig(x.high68))
+}
+
+/// An optional band with two decimals (percent, µm), `–` where absent.
+fn band_2dp(x: &Option<Band>) -> String {
+    x.map_or("–".to_string(), |x| {
+        format!("{:.2} [{:.2}, {:.2}]", x.value, x.low68, x.high68)
+    })
+}
+
 /// A Markdown table of the prediction (for reports).
 pub fn markdown(p: &OxidePrediction) -> String {
     let mut s = String::from(
         "| d (nm) | τ (s) [68 %] | contact R (Ω) [68 %] | q/m one contact (C/kg) | q/m repeated (C/kg) [68 %] | q/m breakdown (C/kg) | F_es/F_vdW [68 %] | packing (%) [68 %] | Sa (µm) [68 %] |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    let b = |x: &Band| format!("{} [{}, {}]", sig(x.value), sig(x.low68), sig(x.high68));
-    let f2 = |x: &Option<Band>| {
-        x.map_or("–".to_string(), |x| {
-            format!("{:.2} [{:.2}, {:.2}]", x.value, x.low68, x.high68)
-        })
-    };
+    let (b, f2) = (band_sig, band_2dp);
     for r in &p.rows {
         s.push_str(&format!(
             "| {}{} | {} | {} | {} | {} | {} | {} | {} | {} |\n",

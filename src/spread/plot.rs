@@ -121,6 +121,13 @@ fn side_extent(fr: &SideFrame) -> (f64, f64, f64) {
     (x0, x1.min(x0 + 8e-3), z1 * 1.05)
 }
 
+/// A side-view chart: x and z in mm.
+type SideChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
 /// The side view's axes (x and z in mm over `extent` = (x0, x1, z1) m) with the blade drawn;
 /// returns the chart and the horizontal scale in pixels per metre.
 fn side_axes<'a, DB: DrawingBackend>(
@@ -128,20 +135,7 @@ fn side_axes<'a, DB: DrawingBackend>(
     fr: &SideFrame,
     title: String,
     (x0, x1, z1): (f64, f64, f64),
-) -> Result<
-    (
-        ChartContext<
-            'a,
-            DB,
-            Cartesian2d<
-                plotters::coord::types::RangedCoordf64,
-                plotters::coord::types::RangedCoordf64,
-            >,
-        >,
-        f64,
-    ),
-    String,
-> {
+) -> Result<(SideChart<'a, DB>, f64), String> {
     let (w_px, _) = root.dim_in_pixel();
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 16))

@@ -188,6 +188,50 @@ pub struct FieldStage {
     builds_seen: u64,
 }
 
+/// The per-step part of [`FieldStage::apply`]: the held field of the other charges times the
+/// current charge, the own floor image at the current height, eq 10 at the plane.
+#[derive(Clone, Copy)]
+struct StepPass {
+    plane: Option<(Vec3, Vec3)>,
+    fh: FengHays,
+    gap: f64,
+}
+
+impl StepPass {
+    /// Adds the forces of particles `x`, `q`, `r` with held fields `e` to `force` (equal lengths).
+    fn add(&self, force: &mut [Vec3], x: &[Vec3], q: &[f64], r: &[f64], e: &[Vec3]) {
+        let (fh, gap) = (self.fh, self.gap);
+        let skip_neutral = fh.delta == 0.0;
+        let it = force.iter_mut().zip(x).zip(q).zip(r).zip(e);
+        match self.plane {
+            None => {
+                for ((((f, _), &qi), _), ei) in it {
+                    if qi != 0.0 {
+                        *f = add(*f, scale(*ei, qi));
+                    }
+                }
+            }
+            Some((p, nrm)) => {
+                for ((((f, xi), &qi), &ri), &ei) in it {
+                    if qi == 0.0 && skip_neutral {
+                        continue;
+                    }
+                    let h = dot(sub(*xi, p), nrm);
+                    let df = if h <= ri + gap {
+                        let en = dot(ei, nrm);
+                        let et = sub(ei, scale(nrm, en));
+                        add(scale(et, qi), scale(nrm, fh.normal_force(qi, ri, en)))
+                    } else {
+                        let self_image = -COULOMB_K * qi * qi / (4.0 * h * h);
+                        add(scale(ei, qi), scale(nrm, self_image))
+                    };
+                    *f = add(*f, df);
+                }
+            }
+        }
+    }
+}
+
 /// Sources binned by cell, SoA.
 #[derive(Debug, Clone, Default)]
 struct Cells {
@@ -303,41 +347,25 @@ impl FieldStage {
             self.update(world);
         }
         let s = &mut world.spheres;
-        let plane = self.plane;
-        let fh = self.spec.feng_hays;
-        let gap = self.spec.contact_gap_m;
-        let e = &self.e_others;
-        let (x, q, r) = (&s.x, &s.charge, &s.radius);
-        let add_force = |(i, f): (usize, &mut Vec3)| {
-            let qi = q[i];
-            if qi == 0.0 && fh.delta == 0.0 {
-                return;
-            }
-            let ei = e[i];
-            let df = match plane {
-                None => scale(ei, qi),
-                Some((p, nrm)) => {
-                    let h = dot(sub(x[i], p), nrm);
-                    if h <= r[i] + gap {
-                        let en = dot(ei, nrm);
-                        let et = sub(ei, scale(nrm, en));
-                        add(scale(et, qi), scale(nrm, fh.normal_force(qi, r[i], en)))
-                    } else {
-                        let self_image = -COULOMB_K * qi * qi / (4.0 * h * h);
-                        add(scale(ei, qi), scale(nrm, self_image))
-                    }
-                }
-            };
-            *f = add(*f, df);
+        let pass = StepPass {
+            plane: self.plane,
+            fh: self.spec.feng_hays,
+            gap: self.spec.contact_gap_m,
         };
-        if rayon::current_num_threads() > 1 {
-            s.force
-                .par_iter_mut()
+        let e = &self.e_others[..n];
+        let (x, q, r) = (&s.x[..n], &s.charge[..n], &s.radius[..n]);
+        const CHUNK: usize = 2048;
+        if rayon::current_num_threads() > 1 && n > CHUNK {
+            s.force[..n]
+                .par_chunks_mut(CHUNK)
                 .enumerate()
-                .with_min_len(2048)
-                .for_each(add_force);
+                .for_each(|(c, f)| {
+                    let a = c * CHUNK;
+                    let b = a + f.len();
+                    pass.add(f, &x[a..b], &q[a..b], &r[a..b], &e[a..b]);
+                });
         } else {
-            s.force.iter_mut().enumerate().for_each(add_force);
+            pass.add(&mut s.force[..n], x, q, r, e);
         }
         self.time_s += t0.elapsed().as_secs_f64();
     }

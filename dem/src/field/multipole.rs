@@ -363,7 +363,8 @@ impl MultipoleGrid {
         }
     }
 
-    /// The field of the other charges at every particle (indexed like the input), V/m.
+    /// The field of the other charges at every particle (indexed like the input), V/m, with
+    /// the kernels this processor runs fastest (see [`Kernels::auto`]).
     pub(crate) fn fields(
         &mut self,
         cutoff: f64,
@@ -372,14 +373,30 @@ impl MultipoleGrid {
         n: usize,
         out: &mut Vec<Vec3>,
     ) {
+        self.fields_with(cutoff, theta, plane, n, out, Kernels::auto());
+    }
+
+    /// [`Self::fields`] with the kernels chosen by the caller (tests compare them).
+    pub(crate) fn fields_with(
+        &mut self,
+        cutoff: f64,
+        theta: f64,
+        plane: Option<(Vec3, Vec3)>,
+        n: usize,
+        out: &mut Vec<Vec3>,
+        kernels: Kernels,
+    ) {
         out.clear();
         out.resize(n, [0.0; 3]);
-        self.wide = wide_kernel();
+        self.wide = kernels.wide && wide_kernel();
         if self.sq.is_empty() {
             self.far_evals = 0;
             self.near_evals = 0;
             return;
         }
+        // the symmetric near sum needs every source to be a target (the blade-image sources
+        // are not: they keep the one-sided sum)
+        let symmetric = kernels.symmetric && self.sidx.iter().all(|&i| (i as usize) < n);
         let total = self.dims[0] * self.dims[1] * self.dims[2];
         let this = &*self;
         let rc2 = cutoff * cutoff;
@@ -393,192 +410,461 @@ impl MultipoleGrid {
         let min_image = (0..3).any(|k| this.period[k] > 0.0 && this.dims[k] < 5);
         // a far cell closer than hd/θ to the target is summed source by source
         let open2 = (hd / theta) * (hd / theta);
-        let per_cell = |cell: usize| -> (Vec<Vec3>, u64, u64) {
+        let reach_far = cutoff + hd;
+        let ctx = Ctx {
+            rc2,
+            open2,
+            plane,
+            min_image,
+        };
+        let per_cell = |sc: &mut Scratch, cell: usize| -> CellPart {
             let (ta, tb) = (
                 this.tgt_start[cell] as usize,
                 this.tgt_start[cell + 1] as usize,
             );
+            let mut part = CellPart::default();
             if ta == tb {
-                return (Vec::new(), 0, 0);
+                return part;
             }
-            let cz = cell / (this.dims[0] * this.dims[1]);
-            let cy = (cell / this.dims[0]) % this.dims[1];
-            let cx = cell % this.dims[0];
-            let centre = this.mp[cell].c;
-            let mut ax = [Vec::new(), Vec::new(), Vec::new()];
-            this.axis_stencil(0, cx, &mut ax[0]);
-            this.axis_stencil(1, cy, &mut ax[1]);
-            this.axis_stencil(2, cz, &mut ax[2]);
-            // near cells as runs of sources: cells adjacent along x with the same shift hold
-            // adjacent source ranges, summed in one call (longer vector loops)
-            let mut near: Vec<(usize, usize, Vec3)> = Vec::with_capacity(27);
-            let mut far: Vec<Neighbour> = Vec::new();
-            let reach_far = cutoff + hd;
-            for &(oz, nz, shz) in &ax[2] {
-                for &(oy, ny, shy) in &ax[1] {
-                    for &(ox, nx, shx) in &ax[0] {
-                        let nb = this.cell_of([nx, ny, nz]);
-                        if this.src_start[nb] == this.src_start[nb + 1] {
-                            continue;
-                        }
-                        let shift = [shx, shy, shz];
-                        if ox.abs() <= 1 && oy.abs() <= 1 && oz.abs() <= 1 {
-                            let (a, b) =
-                                (this.src_start[nb] as usize, this.src_start[nb + 1] as usize);
-                            match near.last_mut() {
-                                Some(last) if last.1 == a && last.2 == shift => last.1 = b,
-                                _ => near.push((a, b, shift)),
-                            }
-                        } else {
-                            let c = this.mp[nb].c;
-                            let r = [
-                                c[0] + shift[0] - centre[0],
-                                c[1] + shift[1] - centre[1],
-                                c[2] + shift[2] - centre[2],
-                            ];
-                            if dot(r, r) <= reach_far * reach_far {
-                                far.push(Neighbour {
-                                    cell: nb as u32,
-                                    shift,
-                                });
-                            }
-                        }
-                    }
-                }
-            }
-            let mut res = Vec::with_capacity(tb - ta);
-            let (mut nf, mut nn) = (0u64, 0u64);
+            this.stencil(cell, reach_far, symmetric, &mut sc.st, &mut sc.ax);
+            let Scratch {
+                st,
+                far_soa,
+                opened,
+                runs,
+                ..
+            } = sc;
+            let (sa, sb) = (
+                this.src_start[cell] as usize,
+                this.src_start[cell + 1] as usize,
+            );
+            part.e.reserve(tb - ta);
             // the far cells as rows of a structure of arrays, eight cells per instruction
-            #[cfg(target_arch = "x86_64")]
-            let far_soa = this.wide.then(|| FarSoa::new(this, &far, plane.is_some()));
-            #[cfg(target_arch = "x86_64")]
-            let mut opened: Vec<u32> = Vec::new();
+            let wide_far = cfg!(target_arch = "x86_64") && this.wide;
+            if wide_far {
+                far_soa.fill(this, &st.far);
+            }
+            // the targets that are sources of this cell, in the same (ascending) order
+            let mut next_src = sa;
             for t in ta..tb {
                 let xi = this.tx[t];
+                let is_src = symmetric && next_src < sb && this.sidx[next_src] == this.tidx[t];
                 let mut e = [0.0; 3];
-                for &(a, b, sh) in &near {
-                    nn += (b - a) as u64;
-                    let de = match (plane, min_image) {
-                        (Some((_, nrm)), false) => {
-                            this.near_sum::<true, false>(a, b, xi, sh, rc2, nrm)
-                        }
-                        (Some((_, nrm)), true) => {
-                            this.near_sum::<true, true>(a, b, xi, sh, rc2, nrm)
-                        }
-                        (None, false) => this.near_sum::<false, false>(a, b, xi, sh, rc2, [0.0; 3]),
-                        (None, true) => this.near_sum::<false, true>(a, b, xi, sh, rc2, [0.0; 3]),
-                    };
-                    e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                if is_src {
+                    next_src += 1;
+                } else {
+                    e = this.near_one_sided(xi, &st.near, &ctx);
+                    part.nn += st.near.iter().map(|r| (r.1 - r.0) as u64).sum::<u64>();
                 }
-                #[cfg(target_arch = "x86_64")]
-                if let Some(fs) = &far_soa {
-                    // SAFETY: `wide` is set only when the processor has AVX-512F.
-                    let (de, used) = unsafe {
-                        avx512::far_sum(fs, xi, rc2, open2, plane.is_some(), &mut opened)
-                    };
-                    nf += used;
-                    for &o in &opened {
-                        let nb = &far[o as usize];
-                        let c = nb.cell as usize;
-                        let (a, b) = (this.src_start[c] as usize, this.src_start[c + 1] as usize);
-                        nn += (b - a) as u64;
-                        let (sh, big) = (nb.shift, f64::INFINITY);
-                        let dn = match (plane, min_image) {
-                            (Some((_, nrm)), false) => {
-                                this.near_sum::<true, false>(a, b, xi, sh, big, nrm)
-                            }
-                            (Some((_, nrm)), true) => {
-                                this.near_sum::<true, true>(a, b, xi, sh, big, nrm)
-                            }
-                            (None, false) => {
-                                this.near_sum::<false, false>(a, b, xi, sh, big, [0.0; 3])
-                            }
-                            (None, true) => {
-                                this.near_sum::<false, true>(a, b, xi, sh, big, [0.0; 3])
-                            }
-                        };
-                        e = [e[0] + dn[0], e[1] + dn[1], e[2] + dn[2]];
-                    }
-                    e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
-                    res.push(e);
-                    continue;
-                }
-                for nb in &far {
-                    let m = &this.mp[nb.cell as usize];
-                    let r = [
-                        xi[0] - m.c[0] - nb.shift[0],
-                        xi[1] - m.c[1] - nb.shift[1],
-                        xi[2] - m.c[2] - nb.shift[2],
-                    ];
-                    let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                    if r2 > rc2 {
-                        continue;
-                    }
-                    if r2 < open2 {
-                        // opened: every source of the cell (no per-source cutoff: the cell
-                        // counts whole, as an expanded one would)
-                        let c = nb.cell as usize;
-                        let (a, b) = (this.src_start[c] as usize, this.src_start[c + 1] as usize);
-                        nn += (b - a) as u64;
-                        let sh = nb.shift;
-                        let big = f64::INFINITY;
-                        let de = match (plane, min_image) {
-                            (Some((_, nrm)), false) => {
-                                this.near_sum::<true, false>(a, b, xi, sh, big, nrm)
-                            }
-                            (Some((_, nrm)), true) => {
-                                this.near_sum::<true, true>(a, b, xi, sh, big, nrm)
-                            }
-                            (None, false) => {
-                                this.near_sum::<false, false>(a, b, xi, sh, big, [0.0; 3])
-                            }
-                            (None, true) => {
-                                this.near_sum::<false, true>(a, b, xi, sh, big, [0.0; 3])
-                            }
-                        };
-                        e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
-                        continue;
-                    }
-                    nf += 1;
-                    let de = m.field(r);
-                    e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
-                    if plane.is_some() {
-                        let mi = &this.mpi[nb.cell as usize];
-                        let ri = [
-                            xi[0] - mi.c[0] - nb.shift[0],
-                            xi[1] - mi.c[1] - nb.shift[1],
-                            xi[2] - mi.c[2] - nb.shift[2],
-                        ];
-                        let de = mi.field(ri);
-                        e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
-                    }
-                }
-                res.push(e);
+                let (de, nf, nn) = this.far_field(
+                    xi,
+                    &st.far,
+                    wide_far.then_some(&*far_soa),
+                    opened,
+                    runs,
+                    &ctx,
+                );
+                part.nf += nf;
+                part.nn += nn;
+                part.e.push([e[0] + de[0], e[1] + de[1], e[2] + de[2]]);
             }
-            (res, nf, nn)
+            if symmetric && sb > sa {
+                // every pair of this cell's sources with the later sources of this cell and
+                // with the sources of the forward cells, once: to both
+                let len = st.forward.last().map_or(sb - sa, |r| r.3 + r.1 - r.0);
+                part.buf = [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
+                for p in sa..sb {
+                    let de = this.pair_dispatch(p, sa, &st.forward, &ctx, &mut part.buf);
+                    part.nn += st.forward.iter().map(|r| (r.1 - r.0) as u64).sum::<u64>()
+                        - (p + 1 - sa) as u64;
+                    // the field at p of the pairs it is the first of: own buffer slot
+                    let k = p - sa;
+                    part.buf[0][k] += de[0];
+                    part.buf[1][k] += de[1];
+                    part.buf[2][k] += de[2];
+                }
+                part.runs = st.forward.iter().map(|r| (r.0, r.1, r.3)).collect();
+            }
+            part
         };
-        let parts: Vec<(Vec<Vec3>, u64, u64)> = if rayon::current_num_threads() > 1 {
+        let parts: Vec<CellPart> = if rayon::current_num_threads() > 1 {
             (0..total)
                 .into_par_iter()
                 .with_min_len(16)
-                .map(per_cell)
+                .map_init(Scratch::default, per_cell)
                 .collect()
         } else {
-            (0..total).map(per_cell).collect()
+            let mut sc = Scratch::default();
+            (0..total).map(|c| per_cell(&mut sc, c)).collect()
         };
+        // the symmetric near field: the contributions to each source in cell order (fixed by
+        // the grid, not by the threads)
+        let mut acc: Vec<Vec3> = Vec::new();
+        if symmetric {
+            acc.resize(self.sq.len(), [0.0; 3]);
+            for part in &parts {
+                for &(a, b, off) in &part.runs {
+                    for (j, v) in acc[a..b].iter_mut().enumerate() {
+                        v[0] += part.buf[0][off + j];
+                        v[1] += part.buf[1][off + j];
+                        v[2] += part.buf[2][off + j];
+                    }
+                }
+            }
+        }
         let (mut nf, mut nn) = (0u64, 0u64);
-        for (cell, (res, f, nr)) in parts.into_iter().enumerate() {
-            nf += f;
-            nn += nr;
+        for (cell, part) in parts.into_iter().enumerate() {
+            nf += part.nf;
+            nn += part.nn;
             let ta = self.tgt_start[cell] as usize;
-            for (k, e) in res.into_iter().enumerate() {
-                out[self.tidx[ta + k] as usize] = e;
+            let (mut ns, sb) = (
+                self.src_start[cell] as usize,
+                self.src_start[cell + 1] as usize,
+            );
+            for (k, e) in part.e.into_iter().enumerate() {
+                let i = self.tidx[ta + k];
+                let mut e = e;
+                if symmetric && ns < sb && self.sidx[ns] == i {
+                    let a = acc[ns];
+                    e = [a[0] + e[0], a[1] + e[1], a[2] + e[2]];
+                    ns += 1;
+                }
+                out[i as usize] = e;
             }
         }
         self.far_evals = nf;
         self.near_evals = nn;
     }
 
+    /// The neighbour cells of target cell `cell`: the 27 near cells as runs of adjacent
+    /// sources, the far cells within `reach_far` of its centre, and (with `forward`) the
+    /// half stencil of the symmetric sum: the cell's own sources followed by the near cells of
+    /// higher index, as runs (a, b, shift, buffer offset).
+    fn stencil(
+        &self,
+        cell: usize,
+        reach_far: f64,
+        forward: bool,
+        st: &mut Stencil,
+        ax: &mut [Vec<(i64, usize, f64)>; 3],
+    ) {
+        let cz = cell / (self.dims[0] * self.dims[1]);
+        let cy = (cell / self.dims[0]) % self.dims[1];
+        let cx = cell % self.dims[0];
+        let centre = self.mp[cell].c;
+        self.axis_stencil(0, cx, &mut ax[0]);
+        self.axis_stencil(1, cy, &mut ax[1]);
+        self.axis_stencil(2, cz, &mut ax[2]);
+        st.near.clear();
+        st.far.clear();
+        st.forward.clear();
+        let (sa, sb) = (
+            self.src_start[cell] as usize,
+            self.src_start[cell + 1] as usize,
+        );
+        if forward && sb > sa {
+            st.forward.push((sa, sb, [0.0; 3], 0));
+        }
+        for &(oz, nz, shz) in &ax[2] {
+            for &(oy, ny, shy) in &ax[1] {
+                for &(ox, nx, shx) in &ax[0] {
+                    let nb = self.cell_of([nx, ny, nz]);
+                    if self.src_start[nb] == self.src_start[nb + 1] {
+                        continue;
+                    }
+                    let shift = [shx, shy, shz];
+                    if ox.abs() <= 1 && oy.abs() <= 1 && oz.abs() <= 1 {
+                        // near cells as runs of sources: cells adjacent along x with the same
+                        // shift hold adjacent source ranges, summed in one call
+                        let (a, b) = (self.src_start[nb] as usize, self.src_start[nb + 1] as usize);
+                        match st.near.last_mut() {
+                            Some(last) if last.1 == a && last.2 == shift => last.1 = b,
+                            _ => st.near.push((a, b, shift)),
+                        }
+                        // each near cell appears once in the 27 (distinct cells, or the whole
+                        // periodic axis once), and the relation is symmetric: the pair of cells
+                        // is summed from the lower index
+                        if forward && nb > cell && sb > sa {
+                            match st.forward.last_mut() {
+                                Some(last) if last.1 == a && last.2 == shift => last.1 = b,
+                                _ => {
+                                    let off = st.forward.last().map_or(0, |r| r.3 + r.1 - r.0);
+                                    st.forward.push((a, b, shift, off));
+                                }
+                            }
+                        }
+                    } else {
+                        let c = self.mp[nb].c;
+                        let r = [
+                            c[0] + shift[0] - centre[0],
+                            c[1] + shift[1] - centre[1],
+                            c[2] + shift[2] - centre[2],
+                        ];
+                        if dot(r, r) <= reach_far * reach_far {
+                            st.far.push(Neighbour {
+                                cell: nb as u32,
+                                shift,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The far field at `xi`: the expansions of the far cells within the cutoff and, source by
+    /// source, the opened ones. Returns the field, the cells expanded and the sources visited.
+    fn far_field(
+        &self,
+        xi: Vec3,
+        far: &[Neighbour],
+        far_soa: Option<&FarSoa>,
+        opened: &mut Vec<u32>,
+        runs: &mut Vec<(usize, usize, Vec3)>,
+        ctx: &Ctx,
+    ) -> (Vec3, u64, u64) {
+        let (mut nf, mut nn) = (0u64, 0u64);
+        let mut e = [0.0; 3];
+        let big = f64::INFINITY;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(fs) = far_soa {
+            // SAFETY: a FarSoa is built only when the processor has AVX-512F (`wide`).
+            let image = ctx.plane.map(|(p0, n)| {
+                let h2 = 2.0 * dot(sub(xi, p0), n);
+                ([xi[0] - h2 * n[0], xi[1] - h2 * n[1], xi[2] - h2 * n[2]], n)
+            });
+            let (de, used) = unsafe { avx512::far_sum(fs, xi, ctx.rc2, ctx.open2, image, opened) };
+            nf += used;
+            if !ctx.min_image {
+                // the opened cells as runs of adjacent sources, summed in one call
+                runs.clear();
+                for &o in opened.iter() {
+                    let nb = &far[o as usize];
+                    let c = nb.cell as usize;
+                    let (a, b) = (self.src_start[c] as usize, self.src_start[c + 1] as usize);
+                    nn += (b - a) as u64;
+                    match runs.last_mut() {
+                        Some(last) if last.1 == a && last.2 == nb.shift => last.1 = b,
+                        _ => runs.push((a, b, nb.shift)),
+                    }
+                }
+                let s = self.sources();
+                // SAFETY: as above.
+                let dn = unsafe {
+                    match ctx.plane {
+                        Some((_, nrm)) => avx512::near_runs::<true>(&s, runs, xi, big, nrm),
+                        None => avx512::near_runs::<false>(&s, runs, xi, big, [0.0; 3]),
+                    }
+                };
+                return ([dn[0] + de[0], dn[1] + de[1], dn[2] + de[2]], nf, nn);
+            }
+            for &o in opened.iter() {
+                let nb = &far[o as usize];
+                let c = nb.cell as usize;
+                let (a, b) = (self.src_start[c] as usize, self.src_start[c + 1] as usize);
+                nn += (b - a) as u64;
+                let dn = self.near_dispatch(a, b, xi, nb.shift, big, ctx);
+                e = [e[0] + dn[0], e[1] + dn[1], e[2] + dn[2]];
+            }
+            return ([e[0] + de[0], e[1] + de[1], e[2] + de[2]], nf, nn);
+        }
+        let _ = (far_soa, opened, &runs);
+        for nb in far {
+            let m = &self.mp[nb.cell as usize];
+            let r = [
+                xi[0] - m.c[0] - nb.shift[0],
+                xi[1] - m.c[1] - nb.shift[1],
+                xi[2] - m.c[2] - nb.shift[2],
+            ];
+            let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            if r2 > ctx.rc2 {
+                continue;
+            }
+            if r2 < ctx.open2 {
+                // opened: every source of the cell (no per-source cutoff: the cell counts
+                // whole, as an expanded one would)
+                let c = nb.cell as usize;
+                let (a, b) = (self.src_start[c] as usize, self.src_start[c + 1] as usize);
+                nn += (b - a) as u64;
+                let de = self.near_dispatch(a, b, xi, nb.shift, big, ctx);
+                e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+                continue;
+            }
+            nf += 1;
+            let de = m.field(r);
+            e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+            if ctx.plane.is_some() {
+                let mi = &self.mpi[nb.cell as usize];
+                let ri = [
+                    xi[0] - mi.c[0] - nb.shift[0],
+                    xi[1] - mi.c[1] - nb.shift[1],
+                    xi[2] - mi.c[2] - nb.shift[2],
+                ];
+                let de = mi.field(ri);
+                e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+            }
+        }
+        (e, nf, nn)
+    }
+
+    /// The one-sided near field at `xi` of the runs of sources `near` within the cutoff.
+    fn near_one_sided(&self, xi: Vec3, near: &[(usize, usize, Vec3)], ctx: &Ctx) -> Vec3 {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide && !ctx.min_image {
+            let s = self.sources();
+            // SAFETY: `wide` is set only when the processor has AVX-512F (`wide_kernel`).
+            return unsafe {
+                match ctx.plane {
+                    Some((_, nrm)) => avx512::near_runs::<true>(&s, near, xi, ctx.rc2, nrm),
+                    None => avx512::near_runs::<false>(&s, near, xi, ctx.rc2, [0.0; 3]),
+                }
+            };
+        }
+        let mut e = [0.0; 3];
+        for &(a, b, sh) in near {
+            let de = self.near_dispatch(a, b, xi, sh, ctx.rc2, ctx);
+            e = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+        }
+        e
+    }
+
+    /// [`Self::near_sum`] with the image and minimum-image variants chosen at run time.
+    #[inline]
+    fn near_dispatch(&self, a: usize, b: usize, xi: Vec3, sh: Vec3, rc2: f64, ctx: &Ctx) -> Vec3 {
+        match (ctx.plane, ctx.min_image) {
+            (Some((_, nrm)), false) => self.near_sum::<true, false>(a, b, xi, sh, rc2, nrm),
+            (Some((_, nrm)), true) => self.near_sum::<true, true>(a, b, xi, sh, rc2, nrm),
+            (None, false) => self.near_sum::<false, false>(a, b, xi, sh, rc2, [0.0; 3]),
+            (None, true) => self.near_sum::<false, true>(a, b, xi, sh, rc2, [0.0; 3]),
+        }
+    }
+
+    /// [`Self::pair_sum`] with the image and minimum-image variants chosen at run time.
+    #[inline]
+    fn pair_dispatch(
+        &self,
+        p: usize,
+        sa: usize,
+        runs: &[Run],
+        ctx: &Ctx,
+        buf: &mut [Vec<f64>; 3],
+    ) -> Vec3 {
+        let [bx, by, bz] = buf;
+        #[cfg(target_arch = "x86_64")]
+        if self.wide && !ctx.min_image {
+            let s = self.sources();
+            // SAFETY: `wide` is set only when the processor has AVX-512F (`wide_kernel`).
+            return unsafe {
+                match ctx.plane {
+                    Some((_, nrm)) => {
+                        avx512::pair_sum::<true>(&s, p, sa, runs, ctx.rc2, nrm, bx, by, bz)
+                    }
+                    None => {
+                        avx512::pair_sum::<false>(&s, p, sa, runs, ctx.rc2, [0.0; 3], bx, by, bz)
+                    }
+                }
+            };
+        }
+        match (ctx.plane, ctx.min_image) {
+            (Some((_, nrm)), false) => self.pair_sum::<true, false>(p, sa, runs, ctx.rc2, nrm, buf),
+            (Some((_, nrm)), true) => self.pair_sum::<true, true>(p, sa, runs, ctx.rc2, nrm, buf),
+            (None, false) => self.pair_sum::<false, false>(p, sa, runs, ctx.rc2, [0.0; 3], buf),
+            (None, true) => self.pair_sum::<false, true>(p, sa, runs, ctx.rc2, [0.0; 3], buf),
+        }
+    }
+
+    fn sources(&self) -> Sources<'_> {
+        Sources {
+            x: &self.sx,
+            y: &self.sy,
+            z: &self.sz,
+            q: &self.sq,
+            h: &self.sh,
+        }
+    }
+
+    /// The symmetric near sum of source `p` (the first source of its cell at `sa`): every
+    /// pair (p, k) with k a later source of its own cell or a source of a forward run
+    /// (`runs[0]` is the own cell, buffer offset 0), within the cutoff, evaluated once. Returns
+    /// the field at p; adds the field of p (and of its image) at k to the buffer slot of k.
+    /// With the separation d = x_p − x_k and the heights h above the plane, |x_p − x_k'| =
+    /// |x_p' − x_k| = |m|, m = d + 2 h_k n, and
+    ///
+    /// ```text
+    /// E_p += k q_k [ (1/|d|³ − 1/|m|³) d − 2 h_k n/|m|³ ]
+    /// E_k += −k q_p [ (1/|d|³ − 1/|m|³) d + 2 h_p n/|m|³ ]
+    /// ```
+    ///
+    /// (the image of p seen from k: x_k − x_p' = 2 h_p n − d). The pair and its images are kept
+    /// or dropped together on |d| ≤ r_c; with `MIN_IMAGE`, d is the minimum image (the same
+    /// for both, negated).
+    #[allow(clippy::too_many_arguments)]
+    fn pair_sum<const IMAGES: bool, const MIN_IMAGE: bool>(
+        &self,
+        p: usize,
+        sa: usize,
+        runs: &[Run],
+        rc2: f64,
+        nrm: Vec3,
+        buf: &mut [Vec<f64>; 3],
+    ) -> Vec3 {
+        let per = self.period;
+        let xi = [self.sx[p], self.sy[p], self.sz[p]];
+        let kqi = COULOMB_K * self.sq[p];
+        let hi2 = 2.0 * self.sh[p];
+        let (mut ex, mut ey, mut ez, mut en) = (0.0, 0.0, 0.0, 0.0);
+        let [bx, by, bz] = buf;
+        for (r, &(a, b, shift, off)) in runs.iter().enumerate() {
+            let a0 = if r == 0 { p + 1 } else { a };
+            let x0 = [xi[0] - shift[0], xi[1] - shift[1], xi[2] - shift[2]];
+            for k in a0..b {
+                let j = off + (k - a);
+                let mut dx = x0[0] - self.sx[k];
+                let mut dy = x0[1] - self.sy[k];
+                let mut dz = x0[2] - self.sz[k];
+                if MIN_IMAGE {
+                    dx = wrap(dx, per[0]);
+                    dy = wrap(dy, per[1]);
+                    dz = wrap(dz, per[2]);
+                }
+                let r2 = dx * dx + dy * dy + dz * dz;
+                if r2 > rc2 || r2 == 0.0 {
+                    continue;
+                }
+                let kqk = COULOMB_K * self.sq[k];
+                let y3 = 1.0 / (r2 * r2.sqrt());
+                if IMAGES {
+                    let t = 2.0 * self.sh[k];
+                    let mx = dx + t * nrm[0];
+                    let my = dy + t * nrm[1];
+                    let mz = dz + t * nrm[2];
+                    let m2 = mx * mx + my * my + mz * mz;
+                    let ym3 = 1.0 / (m2 * m2.sqrt());
+                    let a = y3 - ym3;
+                    let (s, u) = (kqk * a, kqk * ym3 * t);
+                    ex += s * dx;
+                    ey += s * dy;
+                    ez += s * dz;
+                    en += u;
+                    let (c, g) = (kqi * a, kqi * ym3 * hi2);
+                    bx[j] -= c * dx + g * nrm[0];
+                    by[j] -= c * dy + g * nrm[1];
+                    bz[j] -= c * dz + g * nrm[2];
+                } else {
+                    let s = kqk * y3;
+                    ex += s * dx;
+                    ey += s * dy;
+                    ez += s * dz;
+                    let c = kqi * y3;
+                    bx[j] -= c * dx;
+                    by[j] -= c * dy;
+                    bz[j] -= c * dz;
+                }
+            }
+        }
+        let _ = sa;
+        [ex - en * nrm[0], ey - en * nrm[1], ez - en * nrm[2]]
+    }
     /// Exact field at `xi` of sources a..b (and their images when `IMAGES`) within the cutoff,
     /// the sources displaced by `shift` (the periodic image next to the target cell); with
     /// `MIN_IMAGE` (a periodic axis of fewer than 5 cells) the minimum image of every
@@ -668,9 +954,11 @@ impl MultipoleGrid {
 
 /// The far cells of one target cell as a structure of arrays for the eight-wide kernel:
 /// row r of cell k at `v[r * len + k]`, `len` the count padded to a multiple of 8 (padding:
-/// zero multipoles, never used). Rows: centre + shift (3), q, p (3), Q (6), then the same for
-/// the cell's image in the plane.
-#[derive(Debug, Clone)]
+/// zero multipoles, never used). Rows: centre + shift (3), q, p (3), Q (6). The images'
+/// expansions are not stored: the field of a cell's mirror image at x is −M times the cell's
+/// own expansion evaluated at the mirrored point R(x) (M the reflection; see
+/// [`avx512::far_sum`]).
+#[derive(Debug, Clone, Default)]
 struct FarSoa {
     v: Vec<f64>,
     len: usize,
@@ -678,29 +966,134 @@ struct FarSoa {
 }
 
 impl FarSoa {
-    const ROWS: usize = 26;
+    const ROWS: usize = 13;
 
-    fn new(grid: &MultipoleGrid, far: &[Neighbour], image: bool) -> FarSoa {
+    /// Fills `self` with the far cells `far` (the buffer is reused between cells).
+    fn fill(&mut self, grid: &MultipoleGrid, far: &[Neighbour]) {
         let count = far.len();
         let len = count.div_ceil(8) * 8;
-        let mut v = vec![0.0; Self::ROWS * len];
+        self.v.clear();
+        self.v.resize(Self::ROWS * len, 0.0);
+        let (rows, _) = self.v.split_at_mut(Self::ROWS * len);
+        let mut row = rows.chunks_exact_mut(len.max(1));
+        let mut next = || row.next().unwrap_or(&mut []);
+        let (cx, cy, cz, q) = (next(), next(), next(), next());
+        let (px, py, pz) = (next(), next(), next());
+        let m: [&mut [f64]; 6] = [next(), next(), next(), next(), next(), next()];
+        let [m0, m1, m2, m3, m4, m5] = m;
         for (k, nb) in far.iter().enumerate() {
-            let mut put = |base: usize, m: &Multipole| {
-                for a in 0..3 {
-                    v[(base + a) * len + k] = m.c[a] + nb.shift[a];
-                    v[(base + 4 + a) * len + k] = m.p[a];
-                }
-                v[(base + 3) * len + k] = m.q;
-                for a in 0..6 {
-                    v[(base + 7 + a) * len + k] = m.quad[a];
-                }
-            };
-            put(0, &grid.mp[nb.cell as usize]);
-            if image {
-                put(13, &grid.mpi[nb.cell as usize]);
-            }
+            let c = &grid.mp[nb.cell as usize];
+            cx[k] = c.c[0] + nb.shift[0];
+            cy[k] = c.c[1] + nb.shift[1];
+            cz[k] = c.c[2] + nb.shift[2];
+            q[k] = c.q;
+            px[k] = c.p[0];
+            py[k] = c.p[1];
+            pz[k] = c.p[2];
+            m0[k] = c.quad[0];
+            m1[k] = c.quad[1];
+            m2[k] = c.quad[2];
+            m3[k] = c.quad[3];
+            m4[k] = c.quad[4];
+            m5[k] = c.quad[5];
         }
-        FarSoa { v, len, count }
+        self.len = len;
+        self.count = count;
+    }
+}
+
+/// Which near-field kernels [`MultipoleGrid::fields_with`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Kernels {
+    /// Eight sources per instruction where the processor has AVX-512F (else two, SSE2, or one).
+    pub wide: bool,
+    /// Each source–source pair once, to both (Newton's third law), where every source is a target.
+    pub symmetric: bool,
+}
+
+impl Kernels {
+    /// The fastest kernels: wide and symmetric, unless the environment variable
+    /// `DEM_FIELD_KERNEL` says `portable` (no AVX-512: the SSE2/scalar paths), `one-sided`
+    /// (every target sums its near sources itself) or `portable-one-sided` (both) — a switch
+    /// for tests and measurements; the results agree to round-off.
+    pub(crate) fn auto() -> Kernels {
+        let v = std::env::var("DEM_FIELD_KERNEL").unwrap_or_default();
+        Kernels {
+            wide: !v.starts_with("portable"),
+            symmetric: !v.ends_with("one-sided"),
+        }
+    }
+}
+
+/// The settings of one field evaluation shared by the per-cell passes.
+struct Ctx {
+    rc2: f64,
+    open2: f64,
+    plane: Option<(Vec3, Vec3)>,
+    min_image: bool,
+}
+
+/// A run of adjacent sources a..b of the symmetric half stencil: (a, b, shift of the sources,
+/// offset of its slots in the cell's buffer).
+pub(crate) type Run = (usize, usize, Vec3, usize);
+
+/// The neighbour cells of one target cell.
+#[derive(Default)]
+struct Stencil {
+    /// Near cells (Chebyshev distance ≤ 1) as runs of sources (a, b, shift).
+    near: Vec<(usize, usize, Vec3)>,
+    /// Far cells within the cutoff plus a half-diagonal of the centre.
+    far: Vec<Neighbour>,
+    /// Half stencil: the own cell first, then the near cells of higher index.
+    forward: Vec<Run>,
+}
+
+/// Buffers of one thread's per-cell passes, reused from cell to cell.
+#[derive(Default)]
+struct Scratch {
+    st: Stencil,
+    ax: [Vec<(i64, usize, f64)>; 3],
+    far_soa: FarSoa,
+    opened: Vec<u32>,
+    runs: Vec<(usize, usize, Vec3)>,
+}
+
+/// What one target cell's pass returns.
+#[derive(Default)]
+struct CellPart {
+    /// Per target: the far field, plus the one-sided near field of a target that is not
+    /// summed symmetrically.
+    e: Vec<Vec3>,
+    /// The symmetric near field of the cell's pairs at each source of the runs, by slot.
+    buf: [Vec<f64>; 3],
+    /// (a, b, slot offset) of the runs in `buf`.
+    runs: Vec<(usize, usize, usize)>,
+    nf: u64,
+    nn: u64,
+}
+
+/// The sources' columns, for the wide kernels.
+pub(crate) struct Sources<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    q: &'a [f64],
+    h: &'a [f64],
+}
+
+/// d wrapped to the minimum image of a periodic length `l` (`l` = 0: not periodic).
+#[inline(always)]
+fn wrap(d: f64, l: f64) -> f64 {
+    if l > 0.0 {
+        if d > 0.5 * l {
+            d - l
+        } else if d < -0.5 * l {
+            d + l
+        } else {
+            d
+        }
+    } else {
+        d
     }
 }
 
@@ -745,6 +1138,11 @@ mod avx512 {
     /// listed in `opened` (indices into the far list, ascending) for the caller to sum source by
     /// source. Returns the field and the number of cells expanded.
     ///
+    /// `image` = (R(x), n): the target mirrored in the plane and the plane's normal. The image
+    /// of a cell (charges −q_j at R(x_j)) has the potential φ'(x) = −φ(R(x)), so its field is
+    /// E'(x) = −M E(R(x)), M = I − 2 n nᵀ: the cells' own expansions are summed at R(x) and the
+    /// sum is reflected once (the same terms as the mirrored multipoles of the scalar path).
+    ///
     /// # Safety
     /// The processor must have AVX-512F.
     #[target_feature(enable = "avx512f")]
@@ -753,7 +1151,7 @@ mod avx512 {
         x: Vec3,
         rc2: f64,
         open2: f64,
-        image: bool,
+        image: Option<(Vec3, Vec3)>,
         opened: &mut Vec<u32>,
     ) -> (Vec3, u64) {
         opened.clear();
@@ -773,6 +1171,13 @@ mod avx512 {
         let one = _mm512_set1_pd(1.0);
         let zero = _mm512_setzero_pd();
         let (mut ex, mut ey, mut ez) = (zero, zero, zero);
+        let (mut gx, mut gy, mut gz) = (zero, zero, zero);
+        let xm = image.map_or(x, |(xm, _)| xm);
+        let xr = [
+            _mm512_set1_pd(xm[0]),
+            _mm512_set1_pd(xm[1]),
+            _mm512_set1_pd(xm[2]),
+        ];
         let mut used = 0u64;
         let mut k = 0;
         while k < f.count {
@@ -802,11 +1207,11 @@ mod avx512 {
                 ex = _mm512_add_pd(ex, e[0]);
                 ey = _mm512_add_pd(ey, e[1]);
                 ez = _mm512_add_pd(ez, e[2]);
-                if image {
+                if image.is_some() {
                     let ri = [
-                        _mm512_sub_pd(xs[0], row(13, k)),
-                        _mm512_sub_pd(xs[1], row(14, k)),
-                        _mm512_sub_pd(xs[2], row(15, k)),
+                        _mm512_sub_pd(xr[0], row(0, k)),
+                        _mm512_sub_pd(xr[1], row(1, k)),
+                        _mm512_sub_pd(xr[2], row(2, k)),
                     ];
                     let ri2 = _mm512_fmadd_pd(
                         ri[0],
@@ -818,24 +1223,34 @@ mod avx512 {
                         _mm512_mask_blend_pd(expand, one, ri2),
                         expand,
                         &row,
-                        13,
+                        0,
                         k,
                     );
-                    ex = _mm512_add_pd(ex, e[0]);
-                    ey = _mm512_add_pd(ey, e[1]);
-                    ez = _mm512_add_pd(ez, e[2]);
+                    gx = _mm512_add_pd(gx, e[0]);
+                    gy = _mm512_add_pd(gy, e[1]);
+                    gz = _mm512_add_pd(gz, e[2]);
                 }
             }
             k += 8;
         }
-        (
-            [
-                _mm512_reduce_add_pd(ex),
-                _mm512_reduce_add_pd(ey),
-                _mm512_reduce_add_pd(ez),
-            ],
-            used,
-        )
+        let mut e = [
+            _mm512_reduce_add_pd(ex),
+            _mm512_reduce_add_pd(ey),
+            _mm512_reduce_add_pd(ez),
+        ];
+        if let Some((_, n)) = image {
+            // E' = −M G = −G + 2 (G·n) n
+            let g = [
+                _mm512_reduce_add_pd(gx),
+                _mm512_reduce_add_pd(gy),
+                _mm512_reduce_add_pd(gz),
+            ];
+            let gn2 = 2.0 * (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]);
+            for a in 0..3 {
+                e[a] += gn2 * n[a] - g[a];
+            }
+        }
+        (e, used)
     }
 
     /// E(R) = k [q R/r³ + 3 (p·R) R/r⁵ − p/r³ + (5/2)(RᵀQR) R/r⁷ − Q R/r⁵] of the cells at
@@ -914,9 +1329,68 @@ mod avx512 {
         [comp(0), comp(1), comp(2)]
     }
 
+    /// The near-field terms of sources k..k + 8 (`live` lanes) at x (`xs`, already displaced by
+    /// the sources' shift), added to the accumulators `acc` (x, y, z): the same terms and masks
+    /// as [`super::MultipoleGrid::near_sum`]; 1/r³ = (1/√r²)³ from [`rsqrt`].
+    ///
+    /// # Safety
+    /// The processor must have AVX-512F, and lanes k..k + popcount(live) of the five source
+    /// columns must be in bounds (`live` a prefix mask).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn near_lanes<const IMAGES: bool>(
+        s: &super::Sources,
+        k: usize,
+        live: __mmask8,
+        xs: [__m512d; 3],
+        rc: __m512d,
+        nv: [__m512d; 3],
+        acc: &mut [__m512d; 3],
+    ) {
+        let zero = _mm512_setzero_pd();
+        let one = _mm512_set1_pd(1.0);
+        // SAFETY: the caller keeps lanes k..k + popcount(live) in bounds.
+        let (px, py, pz, pq) = unsafe {
+            (
+                _mm512_maskz_loadu_pd(live, s.x.as_ptr().add(k)),
+                _mm512_maskz_loadu_pd(live, s.y.as_ptr().add(k)),
+                _mm512_maskz_loadu_pd(live, s.z.as_ptr().add(k)),
+                _mm512_maskz_loadu_pd(live, s.q.as_ptr().add(k)),
+            )
+        };
+        let dx = _mm512_sub_pd(xs[0], px);
+        let dy = _mm512_sub_pd(xs[1], py);
+        let dz = _mm512_sub_pd(xs[2], pz);
+        let r2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+        let on = live
+            & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(r2, rc)
+            & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
+        let qk = _mm512_maskz_mul_pd(on, _mm512_set1_pd(COULOMB_K), pq);
+        let y = rsqrt(_mm512_mask_blend_pd(on, one, r2));
+        let sc = _mm512_mul_pd(qk, _mm512_mul_pd(y, _mm512_mul_pd(y, y)));
+        acc[0] = _mm512_fmadd_pd(sc, dx, acc[0]);
+        acc[1] = _mm512_fmadd_pd(sc, dy, acc[1]);
+        acc[2] = _mm512_fmadd_pd(sc, dz, acc[2]);
+        if IMAGES {
+            // SAFETY: as above.
+            let ph = unsafe { _mm512_maskz_loadu_pd(live, s.h.as_ptr().add(k)) };
+            let t = _mm512_mul_pd(_mm512_set1_pd(2.0), ph);
+            let mx = _mm512_fmadd_pd(t, nv[0], dx);
+            let my = _mm512_fmadd_pd(t, nv[1], dy);
+            let mz = _mm512_fmadd_pd(t, nv[2], dz);
+            let m2 = _mm512_fmadd_pd(mx, mx, _mm512_fmadd_pd(my, my, _mm512_mul_pd(mz, mz)));
+            let yi2 = rsqrt(_mm512_mask_blend_pd(on, one, m2));
+            let si = _mm512_mul_pd(qk, _mm512_mul_pd(yi2, _mm512_mul_pd(yi2, yi2)));
+            acc[0] = _mm512_fnmadd_pd(si, mx, acc[0]);
+            acc[1] = _mm512_fnmadd_pd(si, my, acc[1]);
+            acc[2] = _mm512_fnmadd_pd(si, mz, acc[2]);
+        }
+    }
+
     /// The near-field sum of [`super::MultipoleGrid::near_sum`] (same terms and masks), eight
-    /// sources per instruction, the tail masked; 1/r³ = (1/√r²)³ from [`rsqrt`]. The lanes are
-    /// summed at the end in a fixed order.
+    /// sources per instruction, the tail masked. The lanes are summed at the end in a fixed
+    /// order.
     ///
     /// # Safety
     /// The processor must have AVX-512F.
@@ -932,68 +1406,190 @@ mod avx512 {
         rc2: f64,
         nrm: Vec3,
     ) -> Vec3 {
-        let m = sx.len();
-        assert!(sy.len() == m && sz.len() == m && sq.len() == m && sh.len() == m);
-        let xi = _mm512_set1_pd(x0[0]);
-        let yi = _mm512_set1_pd(x0[1]);
-        let zi = _mm512_set1_pd(x0[2]);
+        let s = super::Sources {
+            x: sx,
+            y: sy,
+            z: sz,
+            q: sq,
+            h: sh,
+        };
+        // SAFETY: AVX-512F as required of the caller.
+        unsafe { near_runs::<IMAGES>(&s, &[(0, sx.len(), [0.0; 3])], x0, rc2, nrm) }
+    }
+
+    /// The one-sided near-field sum at `x` over several runs of sources (a, b, shift), the
+    /// field kept in registers across the runs and its lanes summed once at the end.
+    ///
+    /// # Safety
+    /// The processor must have AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn near_runs<const IMAGES: bool>(
+        s: &super::Sources,
+        runs: &[(usize, usize, Vec3)],
+        x: Vec3,
+        rc2: f64,
+        nrm: Vec3,
+    ) -> Vec3 {
+        let m = s.x.len();
+        assert!(s.y.len() == m && s.z.len() == m && s.q.len() == m && s.h.len() == m);
         let rc = _mm512_set1_pd(rc2);
+        let nv = [
+            _mm512_set1_pd(nrm[0]),
+            _mm512_set1_pd(nrm[1]),
+            _mm512_set1_pd(nrm[2]),
+        ];
+        let zero = _mm512_setzero_pd();
+        let mut acc = [zero, zero, zero];
+        for &(a, b, sh) in runs {
+            assert!(a <= b && b <= m);
+            let xs = [
+                _mm512_set1_pd(x[0] - sh[0]),
+                _mm512_set1_pd(x[1] - sh[1]),
+                _mm512_set1_pd(x[2] - sh[2]),
+            ];
+            let mut k = a;
+            while k < b {
+                let rem = b - k;
+                let live: __mmask8 = if rem >= 8 { 0xff } else { (1u8 << rem) - 1 };
+                // SAFETY: lanes k..k + min(rem, 8) < b <= m (asserted).
+                unsafe { near_lanes::<IMAGES>(s, k, live, xs, rc, nv, &mut acc) };
+                k += 8;
+            }
+        }
+        [
+            _mm512_reduce_add_pd(acc[0]),
+            _mm512_reduce_add_pd(acc[1]),
+            _mm512_reduce_add_pd(acc[2]),
+        ]
+    }
+
+    /// The symmetric near sum of [`super::MultipoleGrid::pair_sum`] (same terms, masks and
+    /// buffer slots), eight sources per instruction, the tails masked; the field at p is kept
+    /// in registers over all runs and its lanes summed at the end in a fixed order.
+    ///
+    /// # Safety
+    /// The processor must have AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn pair_sum<const IMAGES: bool>(
+        s: &super::Sources,
+        p: usize,
+        sa: usize,
+        runs: &[super::Run],
+        rc2: f64,
+        nrm: Vec3,
+        bx: &mut [f64],
+        by: &mut [f64],
+        bz: &mut [f64],
+    ) -> Vec3 {
+        let m = s.x.len();
+        assert!(s.y.len() == m && s.z.len() == m && s.q.len() == m && s.h.len() == m);
+        assert!(p < m && by.len() == bx.len() && bz.len() == bx.len());
         let zero = _mm512_setzero_pd();
         let one = _mm512_set1_pd(1.0);
-        let kc = _mm512_set1_pd(COULOMB_K);
         let two = _mm512_set1_pd(2.0);
+        let kc = _mm512_set1_pd(COULOMB_K);
+        let rc = _mm512_set1_pd(rc2);
         let (n0, n1, n2) = (
             _mm512_set1_pd(nrm[0]),
             _mm512_set1_pd(nrm[1]),
             _mm512_set1_pd(nrm[2]),
         );
-        let (mut ex, mut ey, mut ez) = (zero, zero, zero);
-        let mut k = 0;
-        while k < m {
-            let rem = m - k;
-            let live: __mmask8 = if rem >= 8 { 0xff } else { (1u8 << rem) - 1 };
-            // SAFETY: the masked loads read only lanes k..k + rem, within the slices.
-            let (px, py, pz, pq) = unsafe {
-                (
-                    _mm512_maskz_loadu_pd(live, sx.as_ptr().add(k)),
-                    _mm512_maskz_loadu_pd(live, sy.as_ptr().add(k)),
-                    _mm512_maskz_loadu_pd(live, sz.as_ptr().add(k)),
-                    _mm512_maskz_loadu_pd(live, sq.as_ptr().add(k)),
-                )
-            };
-            let dx = _mm512_sub_pd(xi, px);
-            let dy = _mm512_sub_pd(yi, py);
-            let dz = _mm512_sub_pd(zi, pz);
-            let r2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
-            let on = live
-                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(r2, rc)
-                & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
-            let qk = _mm512_maskz_mul_pd(on, kc, pq);
-            let y = rsqrt(_mm512_mask_blend_pd(on, one, r2));
-            let s = _mm512_mul_pd(qk, _mm512_mul_pd(y, _mm512_mul_pd(y, y)));
-            ex = _mm512_fmadd_pd(s, dx, ex);
-            ey = _mm512_fmadd_pd(s, dy, ey);
-            ez = _mm512_fmadd_pd(s, dz, ez);
-            if IMAGES {
+        let kqi = _mm512_set1_pd(-COULOMB_K * s.q[p]);
+        let hi2 = _mm512_set1_pd(2.0 * s.h[p]);
+        let (mut ex, mut ey, mut ez, mut en) = (zero, zero, zero, zero);
+        for (r, &(a, b, shift, off)) in runs.iter().enumerate() {
+            let a0 = if r == 0 { p + 1 } else { a };
+            assert!(a0 >= a && b <= m && off + (b - a) <= bx.len());
+            let xi = _mm512_set1_pd(s.x[p] - shift[0]);
+            let yi = _mm512_set1_pd(s.y[p] - shift[1]);
+            let zi = _mm512_set1_pd(s.z[p] - shift[2]);
+            let mut k = a0;
+            while k < b {
+                let rem = b - k;
+                let live: __mmask8 = if rem >= 8 { 0xff } else { (1u8 << rem) - 1 };
+                let j = off + (k - a);
+                // SAFETY: the masked loads and stores touch only lanes k..k + rem < b <= m of
+                // the sources and j..j + rem <= off + (b - a) <= len of the buffers (asserted).
+                let (px, py, pz, pq) = unsafe {
+                    (
+                        _mm512_maskz_loadu_pd(live, s.x.as_ptr().add(k)),
+                        _mm512_maskz_loadu_pd(live, s.y.as_ptr().add(k)),
+                        _mm512_maskz_loadu_pd(live, s.z.as_ptr().add(k)),
+                        _mm512_maskz_loadu_pd(live, s.q.as_ptr().add(k)),
+                    )
+                };
+                let dx = _mm512_sub_pd(xi, px);
+                let dy = _mm512_sub_pd(yi, py);
+                let dz = _mm512_sub_pd(zi, pz);
+                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+                let on = live
+                    & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(r2, rc)
+                    & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
+                if on == 0 {
+                    k += 8;
+                    continue;
+                }
+                let kqk = _mm512_maskz_mul_pd(on, kc, pq);
+                let y = rsqrt(_mm512_mask_blend_pd(on, one, r2));
+                let y3 = _mm512_mul_pd(y, _mm512_mul_pd(y, y));
                 // SAFETY: as above.
-                let ph = unsafe { _mm512_maskz_loadu_pd(live, sh.as_ptr().add(k)) };
-                let t = _mm512_mul_pd(two, ph);
-                let mx = _mm512_fmadd_pd(t, n0, dx);
-                let my = _mm512_fmadd_pd(t, n1, dy);
-                let mz = _mm512_fmadd_pd(t, n2, dz);
-                let m2 = _mm512_fmadd_pd(mx, mx, _mm512_fmadd_pd(my, my, _mm512_mul_pd(mz, mz)));
-                let yi2 = rsqrt(_mm512_mask_blend_pd(on, one, m2));
-                let si = _mm512_mul_pd(qk, _mm512_mul_pd(yi2, _mm512_mul_pd(yi2, yi2)));
-                ex = _mm512_fnmadd_pd(si, mx, ex);
-                ey = _mm512_fnmadd_pd(si, my, ey);
-                ez = _mm512_fnmadd_pd(si, mz, ez);
+                let (ox, oy, oz) = unsafe {
+                    (
+                        _mm512_maskz_loadu_pd(live, bx.as_ptr().add(j)),
+                        _mm512_maskz_loadu_pd(live, by.as_ptr().add(j)),
+                        _mm512_maskz_loadu_pd(live, bz.as_ptr().add(j)),
+                    )
+                };
+                let (nx, ny, nz);
+                if IMAGES {
+                    // SAFETY: as above.
+                    let ph = unsafe { _mm512_maskz_loadu_pd(live, s.h.as_ptr().add(k)) };
+                    let t = _mm512_mul_pd(two, ph);
+                    let mx = _mm512_fmadd_pd(t, n0, dx);
+                    let my = _mm512_fmadd_pd(t, n1, dy);
+                    let mz = _mm512_fmadd_pd(t, n2, dz);
+                    let m2 =
+                        _mm512_fmadd_pd(mx, mx, _mm512_fmadd_pd(my, my, _mm512_mul_pd(mz, mz)));
+                    let ym = rsqrt(_mm512_mask_blend_pd(on, one, m2));
+                    let ym3 = _mm512_mul_pd(ym, _mm512_mul_pd(ym, ym));
+                    let a3 = _mm512_sub_pd(y3, ym3);
+                    let sk = _mm512_mul_pd(kqk, a3);
+                    ex = _mm512_fmadd_pd(sk, dx, ex);
+                    ey = _mm512_fmadd_pd(sk, dy, ey);
+                    ez = _mm512_fmadd_pd(sk, dz, ez);
+                    en = _mm512_fmadd_pd(_mm512_mul_pd(kqk, ym3), t, en);
+                    // −k q_p [(1/|d|³ − 1/|m|³) d + 2 h_p n/|m|³], zero outside `on`
+                    let c = _mm512_maskz_mul_pd(on, kqi, a3);
+                    let g = _mm512_maskz_mul_pd(on, _mm512_mul_pd(kqi, hi2), ym3);
+                    nx = _mm512_fmadd_pd(c, dx, _mm512_fmadd_pd(g, n0, ox));
+                    ny = _mm512_fmadd_pd(c, dy, _mm512_fmadd_pd(g, n1, oy));
+                    nz = _mm512_fmadd_pd(c, dz, _mm512_fmadd_pd(g, n2, oz));
+                } else {
+                    let sk = _mm512_mul_pd(kqk, y3);
+                    ex = _mm512_fmadd_pd(sk, dx, ex);
+                    ey = _mm512_fmadd_pd(sk, dy, ey);
+                    ez = _mm512_fmadd_pd(sk, dz, ez);
+                    let c = _mm512_maskz_mul_pd(on, kqi, y3);
+                    nx = _mm512_fmadd_pd(c, dx, ox);
+                    ny = _mm512_fmadd_pd(c, dy, oy);
+                    nz = _mm512_fmadd_pd(c, dz, oz);
+                }
+                // SAFETY: as above.
+                unsafe {
+                    _mm512_mask_storeu_pd(bx.as_mut_ptr().add(j), live, nx);
+                    _mm512_mask_storeu_pd(by.as_mut_ptr().add(j), live, ny);
+                    _mm512_mask_storeu_pd(bz.as_mut_ptr().add(j), live, nz);
+                }
+                k += 8;
             }
-            k += 8;
         }
+        let _ = sa;
+        let e_n = _mm512_reduce_add_pd(en);
         [
-            _mm512_reduce_add_pd(ex),
-            _mm512_reduce_add_pd(ey),
-            _mm512_reduce_add_pd(ez),
+            _mm512_reduce_add_pd(ex) - e_n * nrm[0],
+            _mm512_reduce_add_pd(ey) - e_n * nrm[1],
+            _mm512_reduce_add_pd(ez) - e_n * nrm[2],
         ]
     }
 }

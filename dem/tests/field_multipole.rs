@@ -202,3 +202,44 @@ fn field_evaluation_cost() {
         far as f64 / n
     );
 }
+
+/// The field forces are bit-identical on 1 and 2 threads (the symmetric near sum adds the
+/// contributions to each particle in an order fixed by the grid), with every particle charged
+/// and with some uncharged (targets that are not sources), with and without the floor images.
+#[test]
+fn field_is_bit_identical_on_one_and_two_threads() {
+    let mut w = peer_bed();
+    set_initial_charge(&mut w, 1e-5, true, 9);
+    let mut mixed = w.clone();
+    for (i, q) in mixed.spheres.charge.iter_mut().enumerate() {
+        if i % 7 == 3 {
+            *q = 0.0;
+        }
+    }
+    let spec = |plane: Option<&str>| FieldSpec {
+        update_every: 1,
+        image_plane: plane.map(String::from),
+        ..FieldSpec::default()
+    };
+    for (name, world) in [("all charged", &w), ("one in 7 uncharged", &mixed)] {
+        for plane in [None, Some("")] {
+            let run = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| field_forces(world, spec(plane)))
+            };
+            let (a, b) = (run(1), run(2));
+            let same = a
+                .iter()
+                .zip(&b)
+                .all(|(x, y)| (0..3).all(|k| x[k].to_bits() == y[k].to_bits()));
+            assert!(
+                same,
+                "{name}, image plane {plane:?}: 1 and 2 threads differ"
+            );
+            assert!(a.iter().any(|f| f[2] != 0.0), "{name}: no field forces");
+        }
+    }
+}

@@ -765,6 +765,14 @@ impl MultipoleGrid {
                 }
             };
         }
+        #[cfg(target_arch = "x86_64")]
+        if !ctx.min_image {
+            let s = self.sources();
+            return match ctx.plane {
+                Some((_, nrm)) => sse2::pair_sum::<true>(&s, p, runs, ctx.rc2, nrm, bx, by, bz),
+                None => sse2::pair_sum::<false>(&s, p, runs, ctx.rc2, [0.0; 3], bx, by, bz),
+            };
+        }
         match (ctx.plane, ctx.min_image) {
             (Some((_, nrm)), false) => self.pair_sum::<true, false>(p, sa, runs, ctx.rc2, nrm, buf),
             (Some((_, nrm)), true) => self.pair_sum::<true, true>(p, sa, runs, ctx.rc2, nrm, buf),
@@ -1677,6 +1685,146 @@ mod sse2 {
             [a[0] + a[1], b[0] + b[1], c[0] + c[1]]
         }
     }
+    /// The symmetric near sum of [`super::MultipoleGrid::pair_sum`] (same terms, masks and
+    /// buffer slots), two sources per instruction; an odd last source of a run in scalar code.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn pair_sum<const IMAGES: bool>(
+        s: &super::Sources,
+        p: usize,
+        runs: &[super::Run],
+        rc2: f64,
+        nrm: Vec3,
+        bx: &mut [f64],
+        by: &mut [f64],
+        bz: &mut [f64],
+    ) -> Vec3 {
+        let m = s.x.len();
+        assert!(s.y.len() == m && s.z.len() == m && s.q.len() == m && s.h.len() == m);
+        assert!(p < m && by.len() == bx.len() && bz.len() == bx.len());
+        let kqi_s = -COULOMB_K * s.q[p];
+        let hi2_s = 2.0 * s.h[p];
+        let (mut tx, mut ty, mut tz, mut tn) = (0.0, 0.0, 0.0, 0.0);
+        // SAFETY: SSE2 is in the x86-64 baseline; every load and store reads lanes k, k + 1 < b
+        // <= m of the sources and j, j + 1 < off + (b - a) <= len of the buffers (asserted).
+        unsafe {
+            let zero = _mm_setzero_pd();
+            let one = _mm_set1_pd(1.0);
+            let two = _mm_set1_pd(2.0);
+            let kc = _mm_set1_pd(COULOMB_K);
+            let rc = _mm_set1_pd(rc2);
+            let (n0, n1, n2) = (
+                _mm_set1_pd(nrm[0]),
+                _mm_set1_pd(nrm[1]),
+                _mm_set1_pd(nrm[2]),
+            );
+            let kqi = _mm_set1_pd(kqi_s);
+            let kqh = _mm_set1_pd(kqi_s * hi2_s);
+            let (mut ex, mut ey, mut ez, mut en) = (zero, zero, zero, zero);
+            for (r, &(a, b, shift, off)) in runs.iter().enumerate() {
+                let a0 = if r == 0 { p + 1 } else { a };
+                assert!(a0 >= a && b <= m && off + (b - a) <= bx.len());
+                let x0 = [s.x[p] - shift[0], s.y[p] - shift[1], s.z[p] - shift[2]];
+                let (xi, yi, zi) = (_mm_set1_pd(x0[0]), _mm_set1_pd(x0[1]), _mm_set1_pd(x0[2]));
+                let mut k = a0;
+                while k + 1 < b {
+                    let j = off + (k - a);
+                    let dx = _mm_sub_pd(xi, _mm_loadu_pd(s.x.as_ptr().add(k)));
+                    let dy = _mm_sub_pd(yi, _mm_loadu_pd(s.y.as_ptr().add(k)));
+                    let dz = _mm_sub_pd(zi, _mm_loadu_pd(s.z.as_ptr().add(k)));
+                    let r2 = _mm_add_pd(
+                        _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)),
+                        _mm_mul_pd(dz, dz),
+                    );
+                    let on = _mm_and_pd(_mm_cmple_pd(r2, rc), _mm_cmpgt_pd(r2, zero));
+                    let off1 = _mm_andnot_pd(on, one);
+                    let kqk = _mm_and_pd(on, _mm_mul_pd(kc, _mm_loadu_pd(s.q.as_ptr().add(k))));
+                    let r2s = _mm_add_pd(r2, off1);
+                    let y3 = _mm_div_pd(one, _mm_mul_pd(r2s, _mm_sqrt_pd(r2s)));
+                    let (ox, oy, oz) = (
+                        _mm_loadu_pd(bx.as_ptr().add(j)),
+                        _mm_loadu_pd(by.as_ptr().add(j)),
+                        _mm_loadu_pd(bz.as_ptr().add(j)),
+                    );
+                    let (nx, ny, nz);
+                    if IMAGES {
+                        let t = _mm_mul_pd(two, _mm_loadu_pd(s.h.as_ptr().add(k)));
+                        let mx = _mm_add_pd(dx, _mm_mul_pd(t, n0));
+                        let my = _mm_add_pd(dy, _mm_mul_pd(t, n1));
+                        let mz = _mm_add_pd(dz, _mm_mul_pd(t, n2));
+                        let m2 = _mm_add_pd(
+                            _mm_add_pd(
+                                _mm_add_pd(_mm_mul_pd(mx, mx), _mm_mul_pd(my, my)),
+                                _mm_mul_pd(mz, mz),
+                            ),
+                            off1,
+                        );
+                        let ym3 = _mm_div_pd(one, _mm_mul_pd(m2, _mm_sqrt_pd(m2)));
+                        let a3 = _mm_sub_pd(y3, ym3);
+                        let sk = _mm_mul_pd(kqk, a3);
+                        ex = _mm_add_pd(ex, _mm_mul_pd(sk, dx));
+                        ey = _mm_add_pd(ey, _mm_mul_pd(sk, dy));
+                        ez = _mm_add_pd(ez, _mm_mul_pd(sk, dz));
+                        en = _mm_add_pd(en, _mm_mul_pd(_mm_mul_pd(kqk, ym3), t));
+                        let c = _mm_and_pd(on, _mm_mul_pd(kqi, a3));
+                        let g = _mm_and_pd(on, _mm_mul_pd(kqh, ym3));
+                        nx = _mm_add_pd(ox, _mm_add_pd(_mm_mul_pd(c, dx), _mm_mul_pd(g, n0)));
+                        ny = _mm_add_pd(oy, _mm_add_pd(_mm_mul_pd(c, dy), _mm_mul_pd(g, n1)));
+                        nz = _mm_add_pd(oz, _mm_add_pd(_mm_mul_pd(c, dz), _mm_mul_pd(g, n2)));
+                    } else {
+                        let sk = _mm_mul_pd(kqk, y3);
+                        ex = _mm_add_pd(ex, _mm_mul_pd(sk, dx));
+                        ey = _mm_add_pd(ey, _mm_mul_pd(sk, dy));
+                        ez = _mm_add_pd(ez, _mm_mul_pd(sk, dz));
+                        let c = _mm_and_pd(on, _mm_mul_pd(kqi, y3));
+                        nx = _mm_add_pd(ox, _mm_mul_pd(c, dx));
+                        ny = _mm_add_pd(oy, _mm_mul_pd(c, dy));
+                        nz = _mm_add_pd(oz, _mm_mul_pd(c, dz));
+                    }
+                    _mm_storeu_pd(bx.as_mut_ptr().add(j), nx);
+                    _mm_storeu_pd(by.as_mut_ptr().add(j), ny);
+                    _mm_storeu_pd(bz.as_mut_ptr().add(j), nz);
+                    k += 2;
+                }
+                if k < b {
+                    let j = off + (k - a);
+                    let d = [x0[0] - s.x[k], x0[1] - s.y[k], x0[2] - s.z[k]];
+                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if r2 <= rc2 && r2 > 0.0 {
+                        let kqk = COULOMB_K * s.q[k];
+                        let y3 = 1.0 / (r2 * r2.sqrt());
+                        let (a3, u, g) = if IMAGES {
+                            let t = 2.0 * s.h[k];
+                            let mm = [d[0] + t * nrm[0], d[1] + t * nrm[1], d[2] + t * nrm[2]];
+                            let m2 = mm[0] * mm[0] + mm[1] * mm[1] + mm[2] * mm[2];
+                            let ym3 = 1.0 / (m2 * m2.sqrt());
+                            (y3 - ym3, kqk * ym3 * t, kqi_s * hi2_s * ym3)
+                        } else {
+                            (y3, 0.0, 0.0)
+                        };
+                        tx += kqk * a3 * d[0];
+                        ty += kqk * a3 * d[1];
+                        tz += kqk * a3 * d[2];
+                        tn += u;
+                        let c = kqi_s * a3;
+                        bx[j] += c * d[0] + g * nrm[0];
+                        by[j] += c * d[1] + g * nrm[1];
+                        bz[j] += c * d[2] + g * nrm[2];
+                    }
+                }
+            }
+            let mut a = [[0.0f64; 2]; 4];
+            _mm_storeu_pd(a[0].as_mut_ptr(), ex);
+            _mm_storeu_pd(a[1].as_mut_ptr(), ey);
+            _mm_storeu_pd(a[2].as_mut_ptr(), ez);
+            _mm_storeu_pd(a[3].as_mut_ptr(), en);
+            let e_n = a[3][0] + a[3][1] + tn;
+            [
+                a[0][0] + a[0][1] + tx - e_n * nrm[0],
+                a[1][0] + a[1][1] + ty - e_n * nrm[1],
+                a[2][0] + a[2][1] + tz - e_n * nrm[2],
+            ]
+        }
+    }
 }
 
 /// Stable counting sort of the indices i with `keep(i)` by `cells[i]`.
@@ -1835,5 +1983,150 @@ mod tests {
         let a = mi.field(sub(x, mi.c));
         let err = dot(sub(a, e), sub(a, e)).sqrt() / dot(e, e).sqrt();
         assert!(err < 1e-3, "mirror error {err}");
+    }
+
+    /// A random bed of `n` spheres in [0, l]² × [z0, z0 + hz], a fraction of them uncharged.
+    fn random_bed(n: usize, l: f64, hz: f64, seed: u64) -> (Vec<Vec3>, Vec<f64>) {
+        let mut s = seed;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut x = Vec::with_capacity(n);
+        let mut q = Vec::with_capacity(n);
+        for _ in 0..n {
+            x.push([l * rnd(), l * rnd(), 2e-5 + hz * rnd()]);
+            // one in eight uncharged (targets that are not sources: the one-sided sum)
+            let c = if rnd() < 0.125 {
+                0.0
+            } else {
+                (rnd() - 0.5) * 2e-14
+            };
+            q.push(c);
+        }
+        (x, q)
+    }
+
+    fn evaluate(
+        domain: &Domain,
+        x: &[Vec3],
+        q: &[f64],
+        n_targets: usize,
+        cutoff: f64,
+        cells: f64,
+        plane: Option<(Vec3, Vec3)>,
+        k: Kernels,
+    ) -> (Vec<Vec3>, u64) {
+        let mut g = MultipoleGrid::default();
+        g.build(domain, x, q, n_targets, cutoff, cells, plane);
+        let mut out = Vec::new();
+        g.fields_with(cutoff, 0.4, plane, n_targets, &mut out, k);
+        (out, g.near_evals)
+    }
+
+    /// max over particles of |a − b| / |b| (particles with a nonzero field).
+    fn max_rel(a: &[Vec3], b: &[Vec3]) -> f64 {
+        a.iter()
+            .zip(b)
+            .filter(|(_, y)| dot(**y, **y) > 0.0)
+            .map(|(x, y)| {
+                let d = sub(*x, *y);
+                (dot(d, d) / dot(*y, *y)).sqrt()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The symmetric near sum (each source pair once, to both) equals the one-sided sum (every
+    /// target summing its sources) to round-off: with a grounded plane and without, bounded and
+    /// periodic axes, periodic axes of fewer than five cells (minimum image), targets without a
+    /// charge, on the wide and on the portable kernels. The blade-image case (sources that are
+    /// not targets) keeps the one-sided sum.
+    #[test]
+    fn symmetric_near_sum_equals_the_one_sided_sum() {
+        let plane = Some(([0.0; 3], [0.0, 0.0, 1.0]));
+        let cases = [
+            // (period in x and y or bounded, cutoff, cells per cutoff, plane)
+            ("bounded, plane", [false, false], 3e-4, 3.0, plane),
+            ("periodic x y, plane", [true, true], 3e-4, 3.0, plane),
+            ("periodic x, no plane", [true, false], 3e-4, 3.0, None),
+            // 1.6 mm period, cells of 0.4 mm: four cells per period (minimum image)
+            (
+                "periodic, 4 cells (minimum image)",
+                [true, true],
+                6e-4,
+                1.5,
+                plane,
+            ),
+        ];
+        let l = 1.6e-3;
+        let (x, q) = random_bed(1500, l, 6e-4, 11);
+        let n = x.len();
+        for (name, per, cutoff, cells, plane) in cases {
+            let domain = Domain {
+                lo: [0.0; 3],
+                hi: [l, l, 1e-3],
+                periodic: [per[0], per[1], false],
+            };
+            for wide in [true, false] {
+                let k = |symmetric| Kernels { wide, symmetric };
+                let (one, n1) = evaluate(&domain, &x, &q, n, cutoff, cells, plane, k(false));
+                let (sym, n2) = evaluate(&domain, &x, &q, n, cutoff, cells, plane, k(true));
+                let e = max_rel(&sym, &one);
+                eprintln!("{name} wide {wide}: {e:.2e} visits {n1} -> {n2}");
+                assert!(
+                    e <= 1e-12,
+                    "{name}, wide {wide}: max relative difference {e:.2e}"
+                );
+                assert!(n2 < n1, "{name}: pair visits {n2} vs {n1}");
+                // the field is not trivially small: every charged target sees others
+                assert!(sym.iter().filter(|v| dot(**v, **v) > 0.0).count() > n * 9 / 10);
+            }
+        }
+        // sources that are not targets (the blade's images): one-sided, whatever is asked
+        let domain = Domain {
+            lo: [0.0; 3],
+            hi: [l, l, 1e-3],
+            periodic: [true, true, false],
+        };
+        let mut qs = vec![0.0; n];
+        let mut xs = x.clone();
+        for i in 0..n {
+            xs.push([x[i][0], x[i][1], -x[i][2]]);
+            qs.push(-q[i]);
+        }
+        let k = |symmetric| Kernels {
+            wide: true,
+            symmetric,
+        };
+        let (a, _) = evaluate(&domain, &xs, &qs, n, 3e-4, 3.0, None, k(true));
+        let (b, _) = evaluate(&domain, &xs, &qs, n, 3e-4, 3.0, None, k(false));
+        assert_eq!(a, b);
+    }
+
+    /// The wide (AVX-512) and the portable (SSE2 and scalar) kernels give the same field to
+    /// round-off, symmetric and one-sided.
+    #[test]
+    fn wide_and_portable_kernels_agree() {
+        if !wide_kernel() {
+            return;
+        }
+        let l = 1.6e-3;
+        let (x, q) = random_bed(1500, l, 6e-4, 5);
+        let domain = Domain {
+            lo: [0.0; 3],
+            hi: [l, l, 1e-3],
+            periodic: [true, true, false],
+        };
+        let plane = Some(([0.0; 3], [0.0, 0.0, 1.0]));
+        for symmetric in [true, false] {
+            let k = |wide| Kernels { wide, symmetric };
+            let n = x.len();
+            let (w, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(true));
+            let (p, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(false));
+            let e = max_rel(&w, &p);
+            assert!(e <= 1e-12, "symmetric {symmetric}: {e:.2e}");
+        }
     }
 }

@@ -410,7 +410,7 @@ impl MultipoleGrid {
         let min_image = (0..3).any(|k| this.period[k] > 0.0 && this.dims[k] < 5);
         // a far cell closer than hd/θ to the target is summed source by source
         let open2 = (hd / theta) * (hd / theta);
-        let reach_far = cutoff + hd;
+        let far_offsets = this.far_offsets(cutoff + hd);
         let ctx = Ctx {
             rc2,
             open2,
@@ -426,7 +426,7 @@ impl MultipoleGrid {
             if ta == tb {
                 return part;
             }
-            this.stencil(cell, reach_far, symmetric, &mut sc.st, &mut sc.ax);
+            this.stencil(cell, &far_offsets, symmetric, &mut sc.st, &mut sc.ax);
             let Scratch {
                 st,
                 far_soa,
@@ -543,7 +543,7 @@ impl MultipoleGrid {
     fn stencil(
         &self,
         cell: usize,
-        reach_far: f64,
+        far_offsets: &[[i64; 3]],
         forward: bool,
         st: &mut Stencil,
         ax: &mut [Vec<(i64, usize, f64)>; 3],
@@ -551,7 +551,6 @@ impl MultipoleGrid {
         let cz = cell / (self.dims[0] * self.dims[1]);
         let cy = (cell / self.dims[0]) % self.dims[1];
         let cx = cell % self.dims[0];
-        let centre = self.mp[cell].c;
         self.axis_stencil(0, cx, &mut ax[0]);
         self.axis_stencil(1, cy, &mut ax[1]);
         self.axis_stencil(2, cz, &mut ax[2]);
@@ -565,15 +564,27 @@ impl MultipoleGrid {
         if forward && sb > sa {
             st.forward.push((sa, sb, [0.0; 3], 0));
         }
-        for &(oz, nz, shz) in &ax[2] {
-            for &(oy, ny, shy) in &ax[1] {
-                for &(ox, nx, shx) in &ax[0] {
+        let near = |v: &[(i64, usize, f64)]| -> ([(usize, f64); 3], usize) {
+            let mut out = [(0, 0.0); 3];
+            let mut m = 0;
+            for &(o, c, sh) in v {
+                if o.abs() <= 1 {
+                    out[m] = (c, sh);
+                    m += 1;
+                }
+            }
+            (out, m)
+        };
+        let ((zs, mz), (ys, my), (xs, mx)) = (near(&ax[2]), near(&ax[1]), near(&ax[0]));
+        for &(nz, shz) in &zs[..mz] {
+            for &(ny, shy) in &ys[..my] {
+                for &(nx, shx) in &xs[..mx] {
                     let nb = self.cell_of([nx, ny, nz]);
                     if self.src_start[nb] == self.src_start[nb + 1] {
                         continue;
                     }
                     let shift = [shx, shy, shz];
-                    if ox.abs() <= 1 && oy.abs() <= 1 && oz.abs() <= 1 {
+                    {
                         // near cells as runs of sources: cells adjacent along x with the same
                         // shift hold adjacent source ranges, summed in one call
                         let (a, b) = (self.src_start[nb] as usize, self.src_start[nb + 1] as usize);
@@ -593,23 +604,72 @@ impl MultipoleGrid {
                                 }
                             }
                         }
-                    } else {
-                        let c = self.mp[nb].c;
-                        let r = [
-                            c[0] + shift[0] - centre[0],
-                            c[1] + shift[1] - centre[1],
-                            c[2] + shift[2] - centre[2],
-                        ];
-                        if dot(r, r) <= reach_far * reach_far {
-                            st.far.push(Neighbour {
-                                cell: nb as u32,
-                                shift,
-                            });
-                        }
                     }
                 }
             }
         }
+        // the far cells in the order of `far_offsets` (by distance from the cell's centre), so
+        // that the cells a target of this cell expands are mostly adjacent in the eight-wide
+        // far kernel
+        let at = |k: usize, o: i64| {
+            let v = &ax[k];
+            let i = o - v.first()?.0;
+            (i >= 0 && (i as usize) < v.len()).then(|| v[i as usize])
+        };
+        for o in far_offsets {
+            let (Some(x), Some(y), Some(z)) = (at(0, o[0]), at(1, o[1]), at(2, o[2])) else {
+                continue;
+            };
+            let nb = self.cell_of([x.1, y.1, z.1]);
+            if self.src_start[nb] == self.src_start[nb + 1] {
+                continue;
+            }
+            st.far.push(Neighbour {
+                cell: nb as u32,
+                shift: [x.2, y.2, z.2],
+            });
+        }
+    }
+
+    /// The offsets of the far cells of the stencil (Chebyshev distance ≥ 2, within the
+    /// stencil's range on every axis, centre within `reach_far` of the target cell's centre),
+    /// nearest first (ties in z, y, x order).
+    fn far_offsets(&self, reach_far: f64) -> Vec<[i64; 3]> {
+        let range = |k: usize| {
+            let d = self.dims[k] as i64;
+            let r = self.reach[k];
+            if self.period[k] > 0.0 && 2 * r + 1 >= d {
+                let lo = -((d - 1) / 2);
+                (lo, lo + d - 1)
+            } else {
+                (-r, r)
+            }
+        };
+        let (rx, ry, rz) = (range(0), range(1), range(2));
+        let mut out = Vec::new();
+        // a bound only (a cell beyond it is farther than r_c from every target of the cell):
+        // the margin keeps the cells at the bound whatever the rounding
+        let lim = reach_far * reach_far * (1.0 + 1e-9);
+        for oz in rz.0..=rz.1 {
+            for oy in ry.0..=ry.1 {
+                for ox in rx.0..=rx.1 {
+                    if ox.abs() <= 1 && oy.abs() <= 1 && oz.abs() <= 1 {
+                        continue;
+                    }
+                    let r = [
+                        ox as f64 * self.width[0],
+                        oy as f64 * self.width[1],
+                        oz as f64 * self.width[2],
+                    ];
+                    let d2 = dot(r, r);
+                    if d2 <= lim {
+                        out.push((d2, [ox, oy, oz]));
+                    }
+                }
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out.into_iter().map(|(_, o)| o).collect()
     }
 
     /// The far field at `xi`: the expansions of the far cells within the cutoff and, source by

@@ -26,7 +26,26 @@
 //! contact lasts (E/E_sim)^(2/5) times longer than the real one, and without this rescaling a
 //! bounce would leak that much more charge. Resting contacts (after t_c,sim) conduct at G.
 //!
-//! **Solving the relaxation** ([`crate::laws::charge::relax_network_warm`]): conjugate
+//! **Solving the relaxation** (`solver`, default `auto`; [`RelaxSolver`]). `pairwise`
+//! ([`crate::laws::charge::relax_pairwise_sweep`]): every contact in pair-list order relaxes its
+//! two bodies exactly for Δt/2, every grounded wall contact drains its body exactly for Δt, then
+//! every contact again in reverse order for Δt/2 (Strang splitting: conserves charge, keeps the
+//! potentials within their range, unconditionally stable, second order in Δt; no iteration).
+//! Its coefficient C_eff (1 − e^(−Δt/(2τ))) is computed in the pair loop: in this model
+//! τ = C_eff/G = 4π ε0 R*/(g R*) = π ε0 ρ_DC for every resting pair (and C/G for a wall contact),
+//! whatever the radii, so one exponential per step serves every resting contact and one per
+//! material pair every impact. `network`: backward Euler on the whole network, below. `auto`
+//! relaxes pairwise while a resting contact's Δt/τ ≤ [`AUTO_PAIRWISE_LIMIT`] (GA powder at the
+//! peer bed's Δt: 0.55), by the network solve above. Their errors, measured against the exact
+//! network solution and a 4×/16× finer step (docs/charge-in-dem.md): pairwise is exact for an
+//! isolated pair or a particle on a grounded wall (an impact), where backward Euler keeps
+//! (1 + x)^(−n) instead of e^(−n x) of a potential difference (at Δt/τ = x = 0.55 after 5 steps:
+//! 0.11 instead of 0.064); on the settled peer bed backward Euler is the closer one (charge
+//! distribution 1.4e-5 against 2.0e-4 of the charge moved; drain to ground −0.09 % against
+//! −1.25 %): the pairwise error there is what a ≈ 5 % change of the contact conductance does
+//! (G = 4R*/ρ_DC from a chain model is known to a factor of order 2).
+//!
+//! **The network solve** ([`crate::laws::charge::relax_network_warm`]): conjugate
 //! gradients to the relative residual `tolerance` (default [`DEFAULT_TOLERANCE`]), started
 //! from V = q/C + (2 δ_n − δ_(n−1)), the linear extrapolation of the last two solves'
 //! corrections δ = V⁺ − q/C (kept per particle, remapped by id when particles are re-ordered,
@@ -54,9 +73,11 @@
 
 use crate::contact::{ContactGeometry, PairCoeffs};
 use crate::laws::charge::{
-    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area, relax_network_warm,
-    self_capacitance, CondenserModel, Network, RelaxScratch,
+    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area, one_minus_exp_neg,
+    relax_network_warm, relax_pairwise, relax_pairwise_sweep, self_capacitance, CondenserModel,
+    Network, PairEdge, RelaxScratch,
 };
+use crate::laws::EPSILON_0;
 use crate::vec3::dot;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -71,6 +92,29 @@ use std::collections::HashMap;
 /// charge in `tests/charge_dem_cli.rs`, where 1e-6 is required. So the default stays 1e-6.
 /// Charge is conserved exactly at any tolerance (flux form).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// How the charge step relaxes the contact network (scenario `[charge] solver`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum RelaxSolver {
+    /// `pairwise` while a resting contact's Δt/τ ≤ [`AUTO_PAIRWISE_LIMIT`], `network` above.
+    #[default]
+    Auto,
+    /// Exact pairwise updates in a symmetric sweep ([`crate::laws::charge::relax_pairwise_sweep`]):
+    /// two passes over the contacts, no iteration, second order in Δt.
+    Pairwise,
+    /// Backward Euler on the whole network by conjugate gradients
+    /// ([`crate::laws::charge::relax_network_warm`]) to the relative residual `tolerance`:
+    /// L-stable, the choice for stiff networks (Δt ≫ τ).
+    Network,
+}
+
+/// The largest Δt/τ of a resting contact (τ = C_eff/G = π ε0 ρ_DC for this model, whatever
+/// the radii) at which `solver = "auto"` relaxes pairwise: up to it the pairwise sweep was
+/// measured more accurate than the backward-Euler solve against the exact network solution
+/// (test `pairwise_relaxation_error_against_the_exact_network_solution`, table in
+/// docs/charge-in-dem.md); above it the splitting error of stiff clusters grows and the
+/// L-stable network solve is used.
+pub const AUTO_PAIRWISE_LIMIT: f64 = 1.0;
 
 /// Scenario `[charge]` (everything except `from_json`, which the scenario reader resolves).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,6 +140,8 @@ pub struct ChargeModel {
     /// Relax every k steps (1: every step): one backward-Euler step of k·dt with each
     /// contact's conductance averaged over the k steps (its ∫G dt), see the module doc.
     pub relax_every: u32,
+    /// The relaxation solver.
+    pub solver: RelaxSolver,
 }
 
 impl ChargeModel {
@@ -113,6 +159,7 @@ impl ChargeModel {
             tolerance: DEFAULT_TOLERANCE,
             charging: true,
             relax_every: 1,
+            solver: RelaxSolver::Auto,
         }
     }
 
@@ -151,13 +198,12 @@ impl ChargeModel {
 pub struct ContactCharge {
     /// In contact at the last charge step.
     pub active: bool,
-    /// Normal approach speed at first touch, m/s.
-    pub v0: f64,
     /// Largest contact area so far, m² (physical modulus).
     pub max_area: f64,
     /// Time in contact, s.
     pub age: f64,
-    /// Simulated Hertz duration at v0, s (∞ for a contact that began at rest).
+    /// Simulated Hertz duration at the normal approach speed v0 of first touch, s (∞ for a
+    /// contact that began at rest).
     pub t_sim: f64,
     /// t_c,phys / t_c,sim (1 for a contact that began at rest).
     pub time_scale: f64,
@@ -214,9 +260,10 @@ pub struct ChargeStage {
     pub time_s: f64,
     #[serde(skip)]
     scratch: Scratch,
-    /// The charge events the pair loop found this step, one list per pair chunk, in pair order.
+    /// The charge events and edges the pair loop found this step, one list per pair chunk,
+    /// in pair order.
     #[serde(skip)]
-    events: Vec<Vec<ChargeEvent>>,
+    events: Vec<PairLists>,
     /// Step whose pair loop filled `events` (None: none).
     #[serde(skip)]
     tap_step: Option<u64>,
@@ -231,12 +278,26 @@ pub struct ChargeStage {
 #[derive(Debug, Clone, Default)]
 struct Scratch {
     net: Network,
+    /// Self-capacitance per particle, F, and its inverse, 1/F: recomputed when the particles
+    /// are re-ordered (at a neighbour-list rebuild, `cap_builds`) or their number changes.
     cap: Vec<f64>,
+    inv_cap: Vec<f64>,
+    cap_builds: u64,
+    /// (particle, 1 − e^(−Δt G/C)) per grounded wall contact (pairwise solver).
+    sinks: Vec<(u32, f64)>,
+    /// Charge that left through each of `sinks`, C.
+    sink_flow: Vec<f64>,
     relax: RelaxScratch,
     /// π (E*_sim/E*_phys)^(2/3) per material pair (see [`contact_area`]).
     load_area: Vec<f64>,
     /// (E*_sim, E*_phys) per material pair, Pa.
     moduli: Vec<(f64, f64)>,
+    /// Pairwise coefficients of an impact's first t_c,sim per material pair (the impact-time
+    /// factor t_c,phys/t_c,sim = (E*_sim/E*_phys)^(2/5) is one per material pair, whatever the
+    /// masses, radii and speed): the half-step coefficient per unit R* of a particle pair,
+    /// 4π ε0 (1 − e^(−f x/2)), F/m, and a wall contact's 1 − e^(−f x), x = Δt g/(4π ε0).
+    a_impact: Vec<f64>,
+    b_impact: Vec<f64>,
 }
 
 /// What the per-contact pass finds on one touching pair in one step.
@@ -252,9 +313,8 @@ pub(crate) struct PairTap {
 }
 
 /// One entry of the compact list of a step's charge events, built by the pair loop in pair
-/// order: a touching pair that began, charged (area growth) or (with `relax_every` = 1)
-/// conducts. A settled bed's resting contacts neither begin nor grow: with `relax_every` > 1
-/// (conductance integrated in the contact state) they make no event at all.
+/// order: a touching pair that began or charged (area growth). A settled bed's resting
+/// contacts neither begin nor grow: they make no event, only an edge.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ChargeEvent {
     i: u32,
@@ -262,6 +322,30 @@ pub(crate) struct ChargeEvent {
     /// Neighbour-list index of the pair.
     k: u32,
     tap: PairTap,
+}
+
+/// What the pair loop lists for the charge step, per chunk of the pair list, in pair order:
+/// the charge events and (with `relax_every` = 1) the conducting contacts as edges of the
+/// relaxation — [`PairEdge`] with `a` the pairwise half-step coefficient
+/// C_eff (1 − e^(−Δt/(2τ))) (pairwise solver) or the conductance G in S (network solver, copied
+/// into the [`Network`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairLists {
+    events: Vec<ChargeEvent>,
+    edges: Vec<PairEdge>,
+}
+
+impl AsRef<[PairEdge]> for PairLists {
+    fn as_ref(&self) -> &[PairEdge] {
+        &self.edges
+    }
+}
+
+impl PairLists {
+    fn clear(&mut self) {
+        self.events.clear();
+        self.edges.clear();
+    }
 }
 
 /// What the wall loop of the force computation finds on one (particle, wall) slot in one step,
@@ -290,6 +374,12 @@ pub(crate) struct PairCharging<'a> {
     dt: f64,
     /// Conductances integrated in the contact state (`relax_every` > 1), not listed per step.
     windowed: bool,
+    /// Edges for the pairwise solver (coefficients) rather than the network (conductances).
+    pairwise: bool,
+    /// 4π ε0 (1 − e^(−x_rest/2)): a resting contact's half-step coefficient per unit R*, F/m.
+    a_rest: f64,
+    /// The same in an impact's first t_c,sim, per material pair (`Scratch::a_impact`).
+    a_impact: &'a [f64],
 }
 
 impl PairCharging<'_> {
@@ -321,16 +411,22 @@ impl PairCharging<'_> {
         } else {
             0.0
         };
-        let cond = self.g_per * g.r_eff * conduction_factor(st, self.physical);
+        let factor = conduction_factor(st, self.physical);
+        let cond = self.g_per * g.r_eff * factor;
         if self.windowed {
             st.g_dt += cond * self.dt;
         }
         st.age += self.dt;
-        *tap = PairTap {
-            darea,
-            g: cond,
-            began,
+        // the edge's weight: G, or the pairwise coefficient C_eff (1 − e^(−Δt/(2τ))) with
+        // C_eff = 4π ε0 R* (self-capacitances 4π ε0 R) and Δt/τ = factor × x_rest
+        let w = if !self.pairwise {
+            cond
+        } else if factor == 1.0 {
+            self.a_rest * g.r_eff
+        } else {
+            self.a_impact[ck] * g.r_eff
         };
+        *tap = PairTap { darea, g: w, began };
     }
 
     /// After [`PairCharging::touch`] of pair `k` = (i, j): lists the contact in the step's
@@ -338,26 +434,36 @@ impl PairCharging<'_> {
     #[inline(always)]
     pub(crate) fn record(
         &self,
-        events: &mut Vec<ChargeEvent>,
+        lists: &mut PairLists,
         i: usize,
         j: usize,
         k: usize,
         tap: &PairTap,
     ) {
-        if !self.windowed || tap.began || tap.darea > 0.0 {
-            events.push(ChargeEvent {
+        if tap.began || tap.darea > 0.0 {
+            lists.events.push(ChargeEvent {
                 i: i as u32,
                 j: j as u32,
                 k: k as u32,
                 tap: *tap,
             });
         }
+        if !self.windowed && tap.g > 0.0 {
+            lists.edges.push(PairEdge {
+                i: i as u32,
+                j: j as u32,
+                a: tap.g,
+            });
+        }
     }
 
-    /// A listed pair not in contact: its contact (if any) has ended.
+    /// A listed pair not in contact: its contact (if any) has ended (written only then, so
+    /// that the pass leaves the state of pairs that stay apart untouched).
     #[inline(always)]
     pub(crate) fn apart(st: &mut ContactCharge) {
-        st.active = false;
+        if st.active {
+            st.active = false;
+        }
     }
 }
 
@@ -499,11 +605,7 @@ impl ChargeStage {
         &mut self,
         world: &World,
         dt: f64,
-    ) -> (
-        PairCharging<'_>,
-        &mut [ContactCharge],
-        &mut Vec<Vec<ChargeEvent>>,
-    ) {
+    ) -> (PairCharging<'_>, &mut [ContactCharge], &mut Vec<PairLists>) {
         self.sync(world);
         let nm = world.materials.len();
         let la = &mut self.scratch.load_area;
@@ -523,17 +625,48 @@ impl ChargeStage {
             e.clear();
         }
         self.tap_step = Some(world.step);
+        let g_per = self.model.conductance_per_reff_s_per_m;
+        let x_rest = dt * g_per / (4.0 * std::f64::consts::PI * EPSILON_0);
+        let four_pi_eps = 4.0 * std::f64::consts::PI * EPSILON_0;
+        let sc = &mut self.scratch;
+        sc.a_impact.clear();
+        sc.b_impact.clear();
+        for &(e_sim, e_phys) in &sc.moduli {
+            let f = (e_sim / e_phys).powf(0.4);
+            sc.a_impact
+                .push(four_pi_eps * one_minus_exp_neg(0.5 * f * x_rest));
+            sc.b_impact.push(one_minus_exp_neg(f * x_rest));
+        }
         (
             PairCharging {
                 load_area: &self.scratch.load_area,
-                g_per: self.model.conductance_per_reff_s_per_m,
+                g_per,
                 physical: self.model.impact_time_physical,
                 dt,
                 windowed: self.model.relax_every > 1,
+                pairwise: self.pairwise(dt),
+                a_rest: four_pi_eps * one_minus_exp_neg(0.5 * x_rest),
+                a_impact: &self.scratch.a_impact,
             },
             &mut self.pairs,
             &mut self.events,
         )
+    }
+
+    /// Whether the relaxation of a step `dt` is pairwise: the `solver` setting, with `auto`
+    /// resolved by a resting contact's Δt/τ = k Δt g/(4π ε0) over the relaxation step
+    /// (k = `relax_every`) against [`AUTO_PAIRWISE_LIMIT`].
+    pub fn pairwise(&self, dt: f64) -> bool {
+        match self.model.solver {
+            RelaxSolver::Pairwise => true,
+            RelaxSolver::Network => false,
+            RelaxSolver::Auto => {
+                let x =
+                    self.model.relax_every as f64 * dt * self.model.conductance_per_reff_s_per_m
+                        / (4.0 * std::f64::consts::PI * EPSILON_0);
+                x <= AUTO_PAIRWISE_LIMIT
+            }
+        }
     }
 
     /// The buffer the wall loop fills for the charge step, `slots` = particles × walls long.
@@ -577,16 +710,23 @@ impl ChargeStage {
         // with relax_every = k > 1 the contacts' conductances are integrated (∫G dt) and the
         // network relaxes once per k steps; k = 1 builds the network of this step directly
         let windowed = self.model.relax_every > 1;
+        let pairwise = self.pairwise(dt);
         let n = world.spheres.len();
         let sc = &mut self.scratch;
         sc.net.clear();
-        sc.cap.clear();
-        sc.cap
-            .extend(world.spheres.radius.iter().map(|&r| self_capacitance(r)));
+        sc.sinks.clear();
         let nl = &world.nlist;
+        if sc.cap.len() != n || sc.cap_builds != nl.builds {
+            sc.cap.clear();
+            sc.cap
+                .extend(world.spheres.radius.iter().map(|&r| self_capacitance(r)));
+            sc.inv_cap.clear();
+            sc.inv_cap.extend(sc.cap.iter().map(|&c| 1.0 / c));
+            sc.cap_builds = nl.builds;
+        }
         let s = &mut world.spheres;
         // particle–particle contacts, in pair-list order: the events the pair loop listed
-        for e in self.events.iter().flatten() {
+        for e in self.events.iter().flat_map(|l| &l.events) {
             let (i, j, k, t) = (e.i as usize, e.j as usize, e.k as usize, e.tap);
             if t.began {
                 self.pair_ids[k] = (s.id[i], s.id[j]);
@@ -615,9 +755,6 @@ impl ChargeStage {
                     self.transferred_c[j] -= dq;
                 }
             }
-            if !windowed && t.g > 0.0 {
-                sc.net.edge(i, j, t.g);
-            }
         }
         // particle–wall contacts: overlap and approach speed from the wall loop of this step
         let nw = world.walls.len();
@@ -630,12 +767,17 @@ impl ChargeStage {
                 world.step
             ));
         }
+        // a resting contact's Δt/τ for a grounded wall: G/C = g R/(4π ε0 R)
+        let x_rest = dt * g_per / (4.0 * std::f64::consts::PI * EPSILON_0);
+        let b_rest = one_minus_exp_neg(x_rest);
         for i in 0..n {
             for (w, wall) in world.walls.iter().enumerate() {
                 let st = &mut self.walls[i * nw + w];
                 let wc = self.wall_tap[i * nw + w];
                 if wc.delta <= 0.0 {
-                    st.active = false;
+                    if st.active {
+                        st.active = false;
+                    }
                     continue;
                 }
                 let ck = s.material[i] as usize * nm + wall.material as usize;
@@ -657,11 +799,19 @@ impl ChargeStage {
                     self.transferred_c[i] += dq;
                     self.to_walls_c -= dq;
                 }
-                let g = g_per * r_eff * conduction_factor(st, model.impact_time_physical);
+                let factor = conduction_factor(st, model.impact_time_physical);
+                let g = g_per * r_eff * factor;
                 st.age += dt;
                 if self.grounded[w] && g > 0.0 {
                     if windowed {
                         st.g_dt += g * dt;
+                    } else if pairwise {
+                        let b = if factor == 1.0 {
+                            b_rest
+                        } else {
+                            sc.b_impact[ck]
+                        };
+                        sc.sinks.push((i as u32, b));
                     } else {
                         sc.net.sink(i, g);
                     }
@@ -670,11 +820,13 @@ impl ChargeStage {
         }
         // the step of the relaxation: dt, or (windowed) 1 with the conductances as ∫G dt
         let mut h = dt;
+        let mut relax_now = !windowed;
         if windowed {
             self.window += 1;
             if self.window >= self.model.relax_every {
                 self.window = 0;
                 h = 1.0;
+                relax_now = true;
                 // every pair and wall slot that conducted in the window, in list order
                 for i in 0..n {
                     for k in nl.start[i] as usize..nl.start[i + 1] as usize {
@@ -692,40 +844,67 @@ impl ChargeStage {
                     }
                 }
             }
-        }
-        if !sc.net.is_empty() {
-            // start from the linear extrapolation 2 δ_n − δ_(n−1) of the last two corrections
-            let (d, p) = (&mut self.correction, &mut self.correction_prev);
-            if p.len() == d.len() {
-                for (d, p) in d.iter_mut().zip(p.iter_mut()) {
-                    let g = 2.0 * *d - *p;
-                    *p = *d;
-                    *d = g;
-                }
-            } else {
-                p.clone_from(d);
+        } else if !pairwise {
+            // the network solver: the pair loop's edges carry conductances
+            for e in self.events.iter().flat_map(|l| &l.edges) {
+                sc.net.edge(e.i as usize, e.j as usize, e.a);
             }
-            let rep = relax_network_warm(
-                &mut s.charge,
-                &sc.cap,
-                &sc.net,
-                h,
-                &mut sc.relax,
-                model.tolerance,
-                &mut self.correction,
-            )
+        }
+        self.last_iterations = 0;
+        if relax_now && pairwise && !windowed {
+            // exact pairwise updates on the pair loop's edges (coefficients), in pair order
+            let any = !sc.sinks.is_empty() || self.events.iter().any(|l| !l.edges.is_empty());
+            if any {
+                sc.sink_flow.clear();
+                let edges: &[PairLists] = &self.events;
+                self.to_ground_c += relax_pairwise_sweep(
+                    &mut s.charge,
+                    &sc.inv_cap,
+                    edges,
+                    &sc.sinks,
+                    &mut sc.sink_flow,
+                );
+                for (&(i, _), &f) in sc.sinks.iter().zip(&sc.sink_flow) {
+                    self.grounded_c[i as usize] += f;
+                }
+                self.solves += 1;
+            }
+        } else if relax_now && !sc.net.is_empty() {
+            let rep = if pairwise {
+                // a window's ∫G dt: the pairwise coefficients of each edge computed here
+                relax_pairwise(&mut s.charge, &sc.cap, &sc.net, h, &mut sc.relax)
+            } else {
+                // start from the linear extrapolation 2 δ_n − δ_(n−1) of the last two corrections
+                let (d, p) = (&mut self.correction, &mut self.correction_prev);
+                if p.len() == d.len() {
+                    for (d, p) in d.iter_mut().zip(p.iter_mut()) {
+                        let g = 2.0 * *d - *p;
+                        *p = *d;
+                        *d = g;
+                    }
+                } else {
+                    p.clone_from(d);
+                }
+                relax_network_warm(
+                    &mut s.charge,
+                    &sc.cap,
+                    &sc.net,
+                    h,
+                    &mut sc.relax,
+                    model.tolerance,
+                    &mut self.correction,
+                )
+            }
             .map_err(|e| format!("charge relaxation at step {}: {e}", world.step))?;
             self.to_ground_c += rep.to_ground_c;
             self.last_iterations = rep.iterations;
             self.iterations += rep.iterations as u64;
-            if rep.iterations > 0 {
+            if rep.iterations > 0 || pairwise {
                 self.solves += 1;
             }
             for (&i, &f) in sc.net.si.iter().zip(sc.relax.sink_flows()) {
                 self.grounded_c[i as usize] += f;
             }
-        } else {
-            self.last_iterations = 0;
         }
         if model.breakdown {
             for i in 0..n {
@@ -764,7 +943,6 @@ fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64) -> ContactCha
     };
     ContactCharge {
         active: true,
-        v0,
         max_area: 0.0,
         age: 0.0,
         t_sim,
@@ -893,6 +1071,8 @@ pub struct ChargeSpec {
     pub charging: Option<bool>,
     /// Relax every k steps with the contacts' ∫G dt over the k steps (default 1: every step).
     pub relax_every: Option<u32>,
+    /// The relaxation solver: "auto" (default), "pairwise" or "network" ([`RelaxSolver`]).
+    pub solver: Option<String>,
 }
 
 /// A resolved `[charge]`: the model and the initial charge.
@@ -977,7 +1157,18 @@ impl ChargeSpec {
                 ))
             }
         };
+        let solver = match self.solver.as_deref() {
+            None | Some("auto") => RelaxSolver::Auto,
+            Some("pairwise") => RelaxSolver::Pairwise,
+            Some("network") => RelaxSolver::Network,
+            Some(o) => {
+                return Err(format!(
+                    "charge.solver: \"{o}\" is not one of \"auto\", \"pairwise\", \"network\""
+                ))
+            }
+        };
         let model = ChargeModel {
+            solver,
             condenser: CondenserModel {
                 efficiency: k,
                 contact_potential_v: vc,

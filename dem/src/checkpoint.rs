@@ -13,8 +13,9 @@ const MAGIC: &[u8; 8] = b"TRIBODEM";
 /// Format version: 2 since the charge and field stages are part of the state (charges, their
 /// per-contact and per-particle history, the held field); 3 since each contact history holds
 /// its liquid-bridge flag (capillary hysteresis); 4 since the charge stage holds its solver
-/// state (the relaxation's warm start, the ∫G dt of a `relax_every` window).
-const VERSION: u32 = 4;
+/// state (the relaxation's warm start, the ∫G dt of a `relax_every` window); 5 since the charge
+/// model names its relaxation solver (`[charge] solver`).
+const VERSION: u32 = 5;
 
 /// Encodes a world into bytes.
 pub fn to_bytes(world: &World) -> Result<Vec<u8>, String> {
@@ -35,7 +36,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<World, String> {
     if v != VERSION {
         return Err(if v < VERSION {
             format!(
-                "checkpoint format version {v} is older than this build's version {VERSION} (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state); rerun the scenario from the start"
+                "checkpoint format version {v} is older than this build's version {VERSION} (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state, version 5 the choice of relaxation solver); rerun the scenario from the start"
             )
         } else {
             format!(

@@ -24,7 +24,7 @@
 //! the pairs are evaluated in parallel into a buffer and gathered per particle in the same
 //! order, so 1 and N threads give bit-identical results (tested).
 
-use crate::charge::{ChargeEvent, ContactCharge, PairCharging, PairTap, WallTap};
+use crate::charge::{ContactCharge, PairCharging, PairLists, PairTap, WallTap};
 use crate::contact::extra::PairBodies;
 use crate::contact::{resolve, ContactGeometry, ContactHistory, ContactModel, PairCoeffs, PairOut};
 use crate::material::{rayleigh_time, Material, PairProps};
@@ -97,11 +97,11 @@ pub struct StageTimes {
 
 /// The charge stage's per-contact pass as the pair loop sees it: constants, the per-pair state
 /// aligned with the neighbour list, and the compact list of the step's charge events (one
-/// list per pair chunk, in pair order; [`ChargeEvent`]).
+/// list per pair chunk, in pair order, with the relaxation's edges; [`PairLists`]).
 type ChargePass<'a> = (
     PairCharging<'a>,
     &'a mut [ContactCharge],
-    &'a mut Vec<Vec<ChargeEvent>>,
+    &'a mut Vec<PairLists>,
 );
 
 /// Buffer entry of the parallel pair path.
@@ -1224,7 +1224,7 @@ impl World {
                         if matches!(res, Some((_, ratio)) if ratio > 0.0) {
                             // one list in the serial loop: the events in pair order
                             if c.2.is_empty() {
-                                c.2.push(Vec::new());
+                                c.2.push(PairLists::default());
                             }
                             pc.record(&mut c.2[0], i, j, a + kk, &tap);
                         } else {
@@ -1302,10 +1302,10 @@ impl World {
         // without it)
         let (pc, mut ch_chunks): (
             Option<PairCharging>,
-            Vec<(&mut [ContactCharge], Option<&mut Vec<ChargeEvent>>)>,
+            Vec<(&mut [ContactCharge], Option<&mut PairLists>)>,
         ) = match charge {
             Some((pc, st, ev)) => {
-                ev.resize_with(np.div_ceil(CHUNK), Vec::new);
+                ev.resize_with(np.div_ceil(CHUNK), PairLists::default);
                 (
                     Some(*pc),
                     st.chunks_mut(CHUNK).zip(ev.iter_mut().map(Some)).collect(),

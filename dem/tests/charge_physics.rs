@@ -3,7 +3,7 @@
 //! leak time, charging independent of the softened modulus, the image force on a falling
 //! charged particle, the field stage against the O(N²) direct sum, thread independence.
 
-use dem::charge::{set_initial_charge, ChargeModel};
+use dem::charge::{set_initial_charge, ChargeModel, RelaxSolver};
 use dem::contact::vdw::Vdw;
 use dem::field::{FieldMethod, FieldSpec};
 use dem::laws::charge::{hertz_impact_max_area, self_capacitance, CondenserModel};
@@ -222,28 +222,86 @@ fn touching_pair_relaxes_to_equal_potential_with_the_pair_time_constant() {
     // tau = C1 C2 / ((C1 + C2) G) = C / (2 g R*)
     let g_per = c / (2.0 * tau * (R / 2.0));
     let q0 = 1e-14;
-    let mut w = resting_pair(g_per, q0);
     let steps = 200;
-    for _ in 0..steps {
-        w.step().unwrap();
-    }
-    assert_eq!(w.stats.contacts, 1, "the pair stays in contact");
-    let q = &w.spheres.charge;
-    let dv = (q[0] - q[1]) / c;
-    let dv0 = q0 / c;
     let be = (1.0 + dt / tau).powi(-(steps as i32));
     let exact = (-(steps as f64) * dt / tau).exp();
-    assert!(
-        (dv / dv0 - be).abs() < 1e-6,
-        "backward Euler: {} vs {be}",
-        dv / dv0
-    );
-    assert!(
-        (dv / dv0 / exact - 1.0).abs() < 0.01,
-        "exp(-t/tau): {} vs {exact}",
-        dv / dv0
-    );
-    assert!((q[0] + q[1] - q0).abs() < 1e-12 * q0);
+    // the default (auto: pairwise at dt/tau = 0.01) is exact for one pair; the network
+    // solver is backward Euler
+    for solver in [RelaxSolver::Auto, RelaxSolver::Network] {
+        let mut w = resting_pair(g_per, q0);
+        w.charge.as_mut().unwrap().model.solver = solver;
+        assert_eq!(
+            w.charge.as_ref().unwrap().pairwise(dt),
+            solver == RelaxSolver::Auto
+        );
+        for _ in 0..steps {
+            w.step().unwrap();
+        }
+        assert_eq!(w.stats.contacts, 1, "the pair stays in contact");
+        let q = &w.spheres.charge;
+        let dv = (q[0] - q[1]) / c;
+        let dv0 = q0 / c;
+        let expect = if solver == RelaxSolver::Network {
+            be
+        } else {
+            exact
+        };
+        assert!(
+            (dv / dv0 - expect).abs() < 1e-6 * expect,
+            "{solver:?}: {} vs {expect}",
+            dv / dv0
+        );
+        assert!(
+            (dv / dv0 / exact - 1.0).abs() < 0.01,
+            "exp(-t/tau): {} vs {exact}",
+            dv / dv0
+        );
+        assert!((q[0] + q[1] - q0).abs() < 1e-12 * q0);
+    }
+}
+
+/// The pairwise solver of the DEM stage (coefficients from R* in the pair loop, one per
+/// material pair) relaxes a resting pair of unequal spheres exactly: ΔV e^(−t/τ) with
+/// τ = C1 C2/((C1 + C2) G), G = g R*, at a step of 0.7 τ (and at 3 τ, forced pairwise).
+#[test]
+fn pairwise_stage_relaxes_unequal_spheres_exactly() {
+    let (r1, r2) = (R, 0.45 * R);
+    let (c1, c2) = (self_capacitance(r1), self_capacitance(r2));
+    let r_eff = r1 * r2 / (r1 + r2);
+    let gamma = 0.013;
+    let build = |g_per: f64| {
+        let (mut b, p, _) = builder(193e6, gamma);
+        let e_star = effective_modulus(193e6, NU, 193e6, NU);
+        let f_po = 4.0 * PI * gamma * r_eff;
+        let delta = (f_po / (4.0 / 3.0 * e_star * r_eff.sqrt())).powf(2.0 / 3.0);
+        b.sphere(p, [1e-3 - r1 + 0.5 * delta, 1e-3, 1e-3], r1);
+        b.sphere(p, [1e-3 + r2 - 0.5 * delta, 1e-3, 1e-3], r2);
+        let mut w = b.build().unwrap();
+        w.spheres.charge[0] = 1e-14;
+        w.enable_charge(relax_model(g_per, &[])).unwrap();
+        w
+    };
+    let dt = build(1.0).dt;
+    for (ratio, solver) in [(0.7, RelaxSolver::Auto), (3.0, RelaxSolver::Pairwise)] {
+        let tau = dt / ratio;
+        let g_per = c1 * c2 / ((c1 + c2) * tau * r_eff);
+        let mut w = build(g_per);
+        w.charge.as_mut().unwrap().model.solver = solver;
+        assert!(w.charge.as_ref().unwrap().pairwise(dt), "dt/tau {ratio}");
+        let steps = 12;
+        for _ in 0..steps {
+            w.step().unwrap();
+        }
+        assert_eq!(w.stats.contacts, 1);
+        let q = &w.spheres.charge;
+        let dv = q[0] / c1 - q[1] / c2;
+        let exact = 1e-14 / c1 * (-(steps as f64) * dt / tau).exp();
+        assert!(
+            (dv - exact).abs() < 1e-9 * 1e-14 / c1,
+            "dt/tau {ratio}: {dv} vs {exact}"
+        );
+        assert!((q[0] + q[1] - 1e-14).abs() < 1e-27);
+    }
 }
 
 /// A sphere resting on a plate (gravity on), at the Hertz overlap of its weight.
@@ -272,15 +330,36 @@ fn a_particle_on_a_grounded_plate_drains_with_tau_c_over_g() {
     let tau = 50.0 * dt;
     let g_per = c / (tau * R);
     let q0 = 2e-14;
+    for solver in [RelaxSolver::Network, RelaxSolver::Auto] {
+        let mut w = resting_on_plate(g_per, q0, true);
+        w.charge.as_mut().unwrap().model.solver = solver;
+        for _ in 0..100 {
+            w.step().unwrap();
+        }
+        assert_eq!(w.stats.wall_contacts, 1);
+        let be = (1.0 + dt / tau).powi(-100);
+        let exact = (-100.0 * dt / tau).exp();
+        let r = w.spheres.charge[0] / q0;
+        let expect = if solver == RelaxSolver::Network {
+            be
+        } else {
+            exact
+        };
+        assert!(
+            (r - expect).abs() < 1e-6 * expect,
+            "{solver:?}: {r} vs {expect}"
+        );
+        assert!((r / exact - 1.0).abs() < 0.02);
+        let st = w.charge.as_ref().unwrap();
+        assert!(
+            (st.to_ground_c - (q0 - w.spheres.charge[0])).abs() < 1e-12 * q0,
+            "{solver:?}: the lost charge went to ground"
+        );
+    }
     let mut w = resting_on_plate(g_per, q0, true);
     for _ in 0..100 {
         w.step().unwrap();
     }
-    assert_eq!(w.stats.wall_contacts, 1);
-    let be = (1.0 + dt / tau).powi(-100);
-    let r = w.spheres.charge[0] / q0;
-    assert!((r - be).abs() < 1e-6, "{r} vs {be}");
-    assert!((r / (-100.0 * dt / tau).exp() - 1.0).abs() < 0.02);
     let st = w.charge.as_ref().unwrap();
     assert!(
         (st.to_ground_c - (q0 - w.spheres.charge[0])).abs() < 1e-12 * q0,
@@ -891,6 +970,8 @@ fn relaxation_window_on_the_peer_bed() {
         let m = &mut w.charge.as_mut().unwrap().model;
         m.conductance_per_reff_s_per_m *= gscale;
         m.tolerance = tol;
+        // the backward-Euler window of this table (the default `auto` would relax pairwise)
+        m.solver = RelaxSolver::Network;
         for _ in 0..steps {
             w.step().unwrap();
         }
@@ -932,6 +1013,95 @@ fn relaxation_window_on_the_peer_bed() {
     }
 }
 
+/// The two relaxation solvers on the peer bed (prints a table: `cargo test -p dem --release
+/// --test charge_physics relaxation_solvers_on_the_peer_bed -- --ignored --nocapture`): the
+/// initial bipolar charges relaxing (no contact charging) for 300 steps, by the pairwise sweep
+/// (the default at this Δt/τ) and by the
+/// backward-Euler network solve at tolerances 1e-6 and 1e-10, each against the latter, beside
+/// the change a 1 % larger contact conductance makes (the model's own sensitivity, for scale).
+#[test]
+#[ignore]
+fn relaxation_solvers_on_the_peer_bed() {
+    let steps = 300;
+    let q0 = peer_bed(1).spheres.charge.clone();
+    // `sub` > 1: the same span in steps of dt/sub (a finer time step of both the mechanics and
+    // the relaxation: the convergence check of the table)
+    let run_sub = |solver: RelaxSolver, tol: f64, gscale: f64, sub: usize| {
+        let mut w = peer_bed(1);
+        w.dt /= sub as f64;
+        let m = &mut w.charge.as_mut().unwrap().model;
+        // relaxation only: the solvers' error, apart from the interleaving of contact charging
+        // and relaxation (which itself depends on the step)
+        m.charging = false;
+        // every contact at its resting conductance: whether a contact of the settled bed
+        // counts as an impact at its first step depends on the sign of a tiny approach speed
+        // there, which changes with the step (a classification, not a solver error)
+        m.impact_time_physical = false;
+        m.solver = solver;
+        m.tolerance = tol;
+        m.conductance_per_reff_s_per_m *= gscale;
+        let t0 = std::time::Instant::now();
+        for _ in 0..steps * sub {
+            w.step().unwrap();
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        let c = w.charge.as_ref().unwrap();
+        (
+            w.spheres.charge.clone(),
+            c.time_s,
+            c.iterations,
+            c.to_ground_c,
+            wall,
+        )
+    };
+    let run = |solver, tol, gscale| run_sub(solver, tol, gscale, 1);
+    let (reference, ..) = run(RelaxSolver::Network, 1e-10, 1.0);
+    let moved: f64 = reference
+        .iter()
+        .zip(&q0)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let qmax = q0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    println!("solver               charge_stage_s  CG_iterations  to_ground_C  diff_vs_network_1e-10(rel. to moved)  max_diff/q_max");
+    for (name, solver, tol, gscale) in [
+        ("pairwise", RelaxSolver::Pairwise, 1e-6, 1.0),
+        ("network 1e-6", RelaxSolver::Network, 1e-6, 1.0),
+        ("network 1e-10", RelaxSolver::Network, 1e-10, 1.0),
+        ("network, G x 1.01", RelaxSolver::Network, 1e-10, 1.01),
+        ("pairwise, G x 1.01", RelaxSolver::Pairwise, 1e-6, 1.01),
+        ("pairwise, dt/4", RelaxSolver::Pairwise, 1e-6, 1.0),
+        ("network 1e-10, dt/4", RelaxSolver::Network, 1e-10, 1.0),
+        ("pairwise, dt/16", RelaxSolver::Pairwise, 1e-6, 1.0),
+    ] {
+        let sub = if name.ends_with("dt/4") {
+            4
+        } else if name.ends_with("dt/16") {
+            16
+        } else {
+            1
+        };
+        let (q, ts, it, tg, _) = run_sub(solver, tol, gscale, sub);
+        let err = q
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let emax = q
+            .iter()
+            .zip(&reference)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "{name:<20}{ts:>15.3}{it:>15}{tg:>13.4e}{:>38.3e}{:>16.3e}",
+            err / moved,
+            emax / qmax
+        );
+        // both solvers integrate the same model: they differ by far less than the charge moved
+        assert!(err < 0.05 * moved, "{name}: {err:e} vs moved {moved:e}");
+    }
+}
+
 /// With `relax_every` = k the network relaxes once per k steps by one backward-Euler step of
 /// k·dt (the conductance's ∫G dt over the window): a resting pair follows (1 + k dt/τ)^(-n/k)
 /// exactly, conserves its charge, and its error against exp(−t/τ) is the one stated in
@@ -947,8 +1117,22 @@ fn relax_every_k_is_backward_euler_with_step_k_dt_on_pair_and_plate() {
     let steps = 200;
     let exact = (-(steps as f64) * dt / tau).exp();
     for k in [1u32, 2, 10, 40] {
+        // the pairwise solver relaxes a window's ∫G dt exactly: a pair follows exp(−t/τ)
         let mut w = resting_pair(g_per, q0);
         w.charge.as_mut().unwrap().model.relax_every = k;
+        w.charge.as_mut().unwrap().model.solver = RelaxSolver::Pairwise;
+        for _ in 0..steps {
+            w.step().unwrap();
+        }
+        let q = &w.spheres.charge;
+        let r = (q[0] - q[1]) / q0;
+        assert!(
+            (r - exact).abs() < 1e-9 * exact,
+            "pairwise k {k}: {r} vs {exact}"
+        );
+        let mut w = resting_pair(g_per, q0);
+        w.charge.as_mut().unwrap().model.relax_every = k;
+        w.charge.as_mut().unwrap().model.solver = RelaxSolver::Network;
         for _ in 0..steps {
             w.step().unwrap();
         }
@@ -967,6 +1151,7 @@ fn relax_every_k_is_backward_euler_with_step_k_dt_on_pair_and_plate() {
     for k in [3u32, 25] {
         let mut w = resting_on_plate(c / (tau * R), 2e-14, true);
         w.charge.as_mut().unwrap().model.relax_every = k;
+        w.charge.as_mut().unwrap().model.solver = RelaxSolver::Network;
         for _ in 0..150 {
             w.step().unwrap();
         }
@@ -983,7 +1168,7 @@ fn relax_every_k_is_backward_euler_with_step_k_dt_on_pair_and_plate() {
 /// to ground and each particle's charge within the bound stated in docs/charge-in-dem.md.
 #[test]
 fn relax_every_10_follows_the_every_step_relaxation_of_impacts() {
-    let run = |k: u32, tol: f64| {
+    let run = |k: u32, tol: f64, solver: RelaxSolver| {
         let mut w = charged_cloud(120, 13);
         w.gravity = [0.0, 0.0, -9.81];
         for v in w.spheres.v.iter_mut() {
@@ -992,13 +1177,23 @@ fn relax_every_10_follows_the_every_step_relaxation_of_impacts() {
         let mut m = charge_model(4.0 / 5710.5, 0.5, &["plate"]);
         m.relax_every = k;
         m.tolerance = tol;
+        m.solver = solver;
         w.enable_charge(m).unwrap();
         for _ in 0..3000 {
             w.step().unwrap();
         }
         w
     };
-    let a = run(1, 1e-10);
+    let a = run(1, 1e-10, RelaxSolver::Network);
+    let dt_over_tau = a
+        .charge
+        .as_ref()
+        .unwrap()
+        .model
+        .conductance_per_reff_s_per_m
+        * a.dt
+        / (4.0 * PI * dem::laws::EPSILON_0);
+    println!("resting contact dt/tau = {dt_over_tau:.3}");
     let ca = a.charge.as_ref().unwrap();
     let hits = ca.contacts.iter().sum::<u32>();
     assert!(hits > 100, "particles hit the plate and each other: {hits}");
@@ -1008,13 +1203,15 @@ fn relax_every_10_follows_the_every_step_relaxation_of_impacts() {
         "contacts begun {hits}; k: max |dq|/q0, rms |dq| / rms q (k = 1), to-ground difference"
     );
     // and the solver tolerance 1e-4 against 1e-10, every step
-    for (k, tol, bound) in [
-        (1u32, 1e-4, 3e-4),
-        (2, 1e-10, 0.02),
-        (5, 1e-10, 0.05),
-        (10, 1e-10, 0.1),
+    // and the pairwise solver against the backward-Euler network solve, every step
+    for (k, tol, bound, solver) in [
+        (1u32, 1e-4, 3e-4, RelaxSolver::Network),
+        (2, 1e-10, 0.02, RelaxSolver::Network),
+        (5, 1e-10, 0.05, RelaxSolver::Network),
+        (10, 1e-10, 0.1, RelaxSolver::Network),
+        (1, 1e-10, 0.02, RelaxSolver::Pairwise),
     ] {
-        let b = run(k, tol);
+        let b = run(k, tol, solver);
         let cb = b.charge.as_ref().unwrap();
         let d: Vec<f64> = a
             .spheres
@@ -1027,7 +1224,7 @@ fn relax_every_10_follows_the_every_step_relaxation_of_impacts() {
         let erms = d.iter().map(|x| x * x).sum::<f64>().sqrt();
         let dg = (ca.to_ground_c - cb.to_ground_c).abs() / ca.to_ground_c.abs();
         println!(
-            "{k:>3} (tolerance {tol:e}) {:.3e} {:.3e} {:.3e}",
+            "{k:>3} {solver:?} (tolerance {tol:e}) {:.3e} {:.3e} {:.3e}",
             emax / q0,
             erms / scale,
             dg

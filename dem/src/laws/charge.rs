@@ -706,6 +706,182 @@ fn relax_network_from(
     })
 }
 
+/// One edge of a pairwise relaxation sweep ([`relax_pairwise_sweep`]): bodies `i`, `j` and
+/// the charge it moves per volt of potential difference in one half step,
+/// `a` = C_eff (1 − e^(−Δt/(2τ))), F, with C_eff = C_i C_j/(C_i + C_j) and τ = C_eff/G the
+/// pair's leak time ([`pairwise_edge_coefficient`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairEdge {
+    /// First body.
+    pub i: u32,
+    /// Second body.
+    pub j: u32,
+    /// Charge moved per volt in a half step, F.
+    pub a: f64,
+}
+
+/// 1 − e^(−y) for y ≥ 0 (the fraction a pairwise update moves), accurate to a few ulp: a
+/// Taylor series (Horner, 16 terms) for y ≤ 1/2, where it is several times cheaper than the
+/// library's `exp_m1` on this hot path, and `−expm1(−y)` above.
+#[inline]
+pub fn one_minus_exp_neg(y: f64) -> f64 {
+    if y <= 0.5 && y >= 0.0 {
+        // Σ_{k≥1} (−1)^(k+1) y^k/k!, truncated after y^16/16! (< 1e-18 relative at y = 1/2)
+        let mut t = 1.0;
+        for k in (2..=16).rev() {
+            t = 1.0 - y / k as f64 * t;
+        }
+        y * t
+    } else {
+        -(-y).exp_m1()
+    }
+}
+
+/// C_eff (1 − e^(−Δt G (1/C_i + 1/C_j)/2)): the half-step coefficient of an edge of
+/// conductance `g` (S) between bodies of capacitances `c_i`, `c_j` (F) for a step `dt` (s)
+/// (with `dt` = 1 and `g` = ∫G dt, the coefficient of a window).
+#[inline]
+pub fn pairwise_edge_coefficient(c_i: f64, c_j: f64, g: f64, dt: f64) -> f64 {
+    let x = dt * g * (1.0 / c_i + 1.0 / c_j);
+    c_i * c_j / (c_i + c_j) * one_minus_exp_neg(0.5 * x)
+}
+
+/// 1 − e^(−Δt G/C): the fraction of its charge a body of capacitance `c` (F) loses in a step
+/// `dt` (s) through a grounded sink of conductance `g` (S).
+#[inline]
+pub fn pairwise_sink_coefficient(c: f64, g: f64, dt: f64) -> f64 {
+    one_minus_exp_neg(dt * g / c)
+}
+
+/// One relaxation step by **exact pairwise updates in a symmetric sweep** (Strang splitting of
+/// dq/dt = −(L + G_s) V into its contacts): every edge in list order relaxes its two bodies
+/// exactly for half the step (their potential difference ΔV → ΔV e^(−Δt/(2τ)), the charge
+/// C_eff (1 − e^(−Δt/(2τ))) ΔV moved from one to the other), then every sink drains its body
+/// exactly for the whole step (q → q e^(−Δt G/C)), then every edge again in reverse order for
+/// the other half. Each update is the exact solution of its two-capacitor (or
+/// capacitor–ground) circuit, so
+/// - **charge is conserved** by every edge update (what leaves one body enters the other);
+/// - the **potentials obey the discrete maximum principle** and the electrostatic energy
+///   Σ q²/2C never grows: every update is a contraction toward the pair's common potential,
+///   whatever Δt/τ (**unconditionally stable**, no iteration, no tolerance);
+/// - the symmetric product is **second order** in Δt for the network (Strang 1968,
+///   doi:10.1137/0705041); its error against the exact network solution and against the
+///   backward-Euler solve ([`relax_network`]) is measured in the tests below.
+///
+/// `inv_c` is 1/C per body (1/F); `edges` are visited chunk by chunk in order, each chunk in
+/// order, then (after the sinks) backwards; `sinks` are (body, 1 − e^(−Δt G/C)). Cost: two
+/// passes over the edges and one over the sinks. Sequential: the result does not depend on the
+/// thread count. Indices must be in range (the DEM stage builds them so; the checked entry
+/// point is [`relax_pairwise`]). The charge that left through each sink is appended to
+/// `sink_flow` (in sink order); returns the total, C.
+pub fn relax_pairwise_sweep<E: AsRef<[PairEdge]>>(
+    q: &mut [f64],
+    inv_c: &[f64],
+    edges: &[E],
+    sinks: &[(u32, f64)],
+    sink_flow: &mut Vec<f64>,
+) -> f64 {
+    let n = q.len();
+    let inv_c = &inv_c[..n];
+    #[inline(always)]
+    fn relax_edge(q: &mut [f64], inv_c: &[f64], e: &PairEdge) {
+        let (i, j) = (e.i as usize, e.j as usize);
+        let dq = e.a * (q[i] * inv_c[i] - q[j] * inv_c[j]);
+        q[i] -= dq;
+        q[j] += dq;
+    }
+    for chunk in edges {
+        for e in chunk.as_ref() {
+            relax_edge(q, inv_c, e);
+        }
+    }
+    let mut to_ground = 0.0;
+    for &(i, b) in sinks {
+        let i = i as usize;
+        let flow = b * q[i];
+        q[i] -= flow;
+        to_ground += flow;
+        sink_flow.push(flow);
+    }
+    for chunk in edges.iter().rev() {
+        for e in chunk.as_ref().iter().rev() {
+            relax_edge(q, inv_c, e);
+        }
+    }
+    to_ground
+}
+
+/// [`relax_pairwise_sweep`] on a [`Network`] of conductances (S) for a step `dt` (s), with
+/// its input checked like [`relax_network`]'s. Sink flows are left in `scratch`
+/// ([`RelaxScratch::sink_flows`]), in the order of `net.si`; `iterations` is 0 and
+/// `relative_residual` 0 (no iteration: every update is exact for its contact).
+pub fn relax_pairwise(
+    q: &mut [f64],
+    capacitance: &[f64],
+    net: &Network,
+    dt: f64,
+    scratch: &mut RelaxScratch,
+) -> Result<RelaxReport, RelaxError> {
+    let n = q.len();
+    if capacitance.len() != n {
+        return Err(RelaxError::Length {
+            charges: n,
+            capacitances: capacitance.len(),
+        });
+    }
+    if !(dt.is_finite() && dt >= 0.0) {
+        return Err(RelaxError::TimeStep(dt));
+    }
+    let ne = net.ei.len();
+    if net.ej.len() != ne || net.eg.len() != ne || net.sg.len() != net.si.len() {
+        return Err(RelaxError::Index { edge: ne });
+    }
+    let s = scratch;
+    s.diag.clear();
+    for (index, &c) in capacitance.iter().enumerate() {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(RelaxError::Capacitance { index, value: c });
+        }
+        s.diag.push(1.0 / c);
+    }
+    let mut edges = Vec::with_capacity(ne);
+    for k in 0..ne {
+        let (i, j, g) = (net.ei[k] as usize, net.ej[k] as usize, net.eg[k]);
+        if i >= n || j >= n || i == j {
+            return Err(RelaxError::Index { edge: k });
+        }
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(RelaxError::Conductance { edge: k, value: g });
+        }
+        edges.push(PairEdge {
+            i: i as u32,
+            j: j as u32,
+            a: pairwise_edge_coefficient(capacitance[i], capacitance[j], g, dt),
+        });
+    }
+    let mut sinks = Vec::with_capacity(net.si.len());
+    for k in 0..net.si.len() {
+        let (i, g) = (net.si[k] as usize, net.sg[k]);
+        if i >= n {
+            return Err(RelaxError::Index { edge: ne + k });
+        }
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(RelaxError::Conductance {
+                edge: ne + k,
+                value: g,
+            });
+        }
+        sinks.push((i as u32, pairwise_sink_coefficient(capacitance[i], g, dt)));
+    }
+    s.sink_flow.clear();
+    let to_ground = relax_pairwise_sweep(q, &s.diag, &[edges], &sinks, &mut s.sink_flow);
+    Ok(RelaxReport {
+        iterations: 0,
+        relative_residual: 0.0,
+        to_ground_c: to_ground,
+    })
+}
+
 /// out = (C + dt (L + G_s)) v on a [`Network`] (indices checked by the caller).
 fn apply_network(v: &[f64], c: &[f64], net: &Network, dt: f64, out: &mut [f64]) {
     let n = v.len();
@@ -1173,6 +1349,265 @@ mod tests {
                 let e0: f64 = (0..60).map(|i| q0[i] * q0[i] / c[i]).sum();
                 let e1: f64 = (0..60).map(|i| q[i] * q[i] / c[i]).sum();
                 assert!(e1 <= e0 * (1.0 + 1e-9), "seed {seed}: energy grew");
+            }
+        }
+    }
+
+    /// exp(−t M) q0 with M = (L + G_s) C⁻¹ (the exact solution of dq/dt = −(L + G_s) q/C),
+    /// by scaling and squaring of a Taylor series: an independent reference.
+    fn exact_relaxation(q0: &[f64], c: &[f64], net: &Network, t: f64) -> Vec<f64> {
+        let n = q0.len();
+        let mut m = vec![vec![0.0; n]; n];
+        for k in 0..net.ei.len() {
+            let (i, j, g) = (net.ei[k] as usize, net.ej[k] as usize, net.eg[k]);
+            // row i of (L + G_s) times C⁻¹ (column scaling)
+            m[i][i] += g / c[i];
+            m[j][j] += g / c[j];
+            m[i][j] -= g / c[j];
+            m[j][i] -= g / c[i];
+        }
+        for k in 0..net.si.len() {
+            let i = net.si[k] as usize;
+            m[i][i] += net.sg[k] / c[i];
+        }
+        let norm: f64 = m
+            .iter()
+            .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+            * t;
+        let squarings = (norm / 0.25).log2().ceil().max(0.0) as i32;
+        let h = t / 2f64.powi(squarings);
+        // E = exp(−h M) by Taylor to 30 terms (‖h M‖ ≤ 1/4)
+        let mut e = vec![vec![0.0; n]; n];
+        let mut term = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            e[i][i] = 1.0;
+            term[i][i] = 1.0;
+        }
+        for k in 1..30 {
+            let mut next = vec![vec![0.0; n]; n];
+            for i in 0..n {
+                for l in 0..n {
+                    let a = term[i][l];
+                    if a != 0.0 {
+                        for j in 0..n {
+                            next[i][j] -= a * m[l][j] * h / k as f64;
+                        }
+                    }
+                }
+            }
+            term = next;
+            for i in 0..n {
+                for j in 0..n {
+                    e[i][j] += term[i][j];
+                }
+            }
+        }
+        for _ in 0..squarings {
+            let mut sq = vec![vec![0.0; n]; n];
+            for i in 0..n {
+                for l in 0..n {
+                    for j in 0..n {
+                        sq[i][j] += e[i][l] * e[l][j];
+                    }
+                }
+            }
+            e = sq;
+        }
+        (0..n)
+            .map(|i| (0..n).map(|j| e[i][j] * q0[j]).sum())
+            .collect()
+    }
+
+    fn network_of(edges: &[Conductor], sinks: &[Sink]) -> Network {
+        let mut net = Network::default();
+        for e in edges {
+            net.edge(e.i, e.j, e.conductance_s);
+        }
+        for g in sinks {
+            net.sink(g.i, g.conductance_s);
+        }
+        net
+    }
+
+    #[test]
+    fn one_minus_exp_neg_equals_the_library_to_a_few_ulp() {
+        let mut y = 1e-300;
+        while y < 800.0 {
+            let a = one_minus_exp_neg(y);
+            let b = -(-y).exp_m1();
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * b, "y {y}: {a} vs {b}");
+            y *= 1.37;
+        }
+        for k in 0..=1000 {
+            let y = 0.5 * k as f64 / 1000.0;
+            let (a, b) = (one_minus_exp_neg(y), -(-y).exp_m1());
+            assert!((a - b).abs() <= 4.0 * f64::EPSILON * b, "y {y}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn pairwise_relaxation_of_two_bodies_is_exact_at_any_step() {
+        let c = [self_capacitance(R), self_capacitance(2.0 * R)];
+        let g = 1.0 / 5.7e7;
+        let tau = pair_leak_time(c[0], c[1], g);
+        let net = network_of(
+            &[Conductor {
+                i: 0,
+                j: 1,
+                conductance_s: g,
+            }],
+            &[],
+        );
+        let dv0 = 1e-14 / c[0] + 3e-15 / c[1];
+        for (dt, steps) in [(tau / 1000.0, 2000), (0.7 * tau, 5), (1000.0 * tau, 3)] {
+            let mut q = vec![1e-14, -3e-15];
+            let mut s = RelaxScratch::default();
+            for _ in 0..steps {
+                relax_pairwise(&mut q, &c, &net, dt, &mut s).unwrap();
+            }
+            let dv = q[0] / c[0] - q[1] / c[1];
+            let exact = dv0 * (-(steps as f64) * dt / tau).exp();
+            assert!(
+                (dv - exact).abs() <= 1e-12 * dv0,
+                "dt/tau {}: {dv} vs {exact}",
+                dt / tau
+            );
+            assert!(((q[0] + q[1]) - 7e-15).abs() < 1e-27);
+        }
+    }
+
+    #[test]
+    fn pairwise_relaxation_drains_to_a_grounded_wall_exactly_and_stably() {
+        let c = vec![self_capacitance(R); 3];
+        let g = 1.0 / 5.7e7;
+        let tau = c[0] / g;
+        // one body on the plate: q e^(−t G/C), exactly
+        let net1 = network_of(
+            &[],
+            &[Sink {
+                i: 0,
+                conductance_s: g,
+            }],
+        );
+        let mut q = vec![1e-14, 0.0, 0.0];
+        let rep =
+            relax_pairwise(&mut q, &c, &net1, 0.3 * tau, &mut RelaxScratch::default()).unwrap();
+        assert!((q[0] - 1e-14 * (-0.3f64).exp()).abs() < 1e-28);
+        assert!((rep.to_ground_c - 1e-14 * (1.0 - (-0.3f64).exp())).abs() < 1e-28);
+        // chain 0-1-2, body 2 on the plate, steps of 1000 τ: no overshoot, all drained
+        let net = network_of(
+            &[
+                Conductor {
+                    i: 0,
+                    j: 1,
+                    conductance_s: g,
+                },
+                Conductor {
+                    i: 1,
+                    j: 2,
+                    conductance_s: g,
+                },
+            ],
+            &[Sink {
+                i: 2,
+                conductance_s: 2.0 * g,
+            }],
+        );
+        let mut q = vec![1e-14, 0.0, 0.0];
+        let mut s = RelaxScratch::default();
+        let (mut drained, mut last) = (0.0, f64::INFINITY);
+        for _ in 0..60 {
+            let rep = relax_pairwise(&mut q, &c, &net, 1000.0 * tau, &mut s).unwrap();
+            drained += rep.to_ground_c;
+            let total: f64 = q.iter().sum();
+            assert!(total <= last && total >= 0.0 && q.iter().all(|&x| x >= 0.0));
+            last = total;
+        }
+        assert!(q.iter().all(|x| x.abs() < 1e-20), "{q:?}");
+        assert!((drained + q.iter().sum::<f64>() - 1e-14).abs() < 1e-27);
+        assert_eq!(s.sink_flows().len(), 1);
+    }
+
+    #[test]
+    fn pairwise_relaxation_conserves_charge_and_obeys_the_maximum_principle() {
+        for seed in 1..12u64 {
+            let (c, q0, edges) = random_network(200, seed);
+            let net = network_of(&edges, &[]);
+            for ratio in [1e-2, 1.0, 1e3] {
+                let dt = ratio * 5e-15 * 1e8;
+                let mut q = q0.clone();
+                relax_pairwise(&mut q, &c, &net, dt, &mut RelaxScratch::default()).unwrap();
+                let (t0, t1): (f64, f64) = (q0.iter().sum(), q.iter().sum());
+                let scale: f64 = q0.iter().map(|x| x.abs()).sum();
+                assert!((t1 - t0).abs() < 1e-14 * scale, "seed {seed}: {t0} -> {t1}");
+                let v0: Vec<f64> = (0..200).map(|i| q0[i] / c[i]).collect();
+                let hi = v0.iter().cloned().fold(f64::MIN, f64::max);
+                let lo = v0.iter().cloned().fold(f64::MAX, f64::min);
+                let tol = 1e-12 * (hi - lo);
+                assert!((0..200).all(|i| {
+                    let v = q[i] / c[i];
+                    v <= hi + tol && v >= lo - tol
+                }));
+                let e0: f64 = (0..200).map(|i| q0[i] * q0[i] / c[i]).sum();
+                let e1: f64 = (0..200).map(|i| q[i] * q[i] / c[i]).sum();
+                assert!(e1 <= e0 * (1.0 + 1e-12), "seed {seed}: energy grew");
+            }
+        }
+    }
+
+    /// The error of one time span of relaxation, pairwise sweeps against the exact solution,
+    /// beside the backward-Euler network solve's error (both relative to the charge moved):
+    /// `cargo test -p dem --lib pairwise_relaxation_error -- --nocapture` prints the table of
+    /// docs/charge-in-dem.md.
+    #[test]
+    fn pairwise_relaxation_error_against_the_exact_network_solution() {
+        let n = 40;
+        let mut worst = Vec::new();
+        for seed in [3u64, 11, 29] {
+            let (c, q0, edges) = random_network(n, seed);
+            let sinks: Vec<Sink> = (0..n)
+                .step_by(9)
+                .map(|i| Sink {
+                    i,
+                    conductance_s: 1.0 / (5e7 + 1e7 * i as f64),
+                })
+                .collect();
+            let net = network_of(&edges, &sinks);
+            // the fastest pair leak time of the network
+            let tau = edges
+                .iter()
+                .map(|e| pair_leak_time(c[e.i], c[e.j], e.conductance_s))
+                .fold(f64::INFINITY, f64::min);
+            for ratio in [0.1, 0.3, 1.0, 3.0, 10.0] {
+                let (dt, steps) = (ratio * tau, 20usize);
+                let exact = exact_relaxation(&q0, &c, &net, dt * steps as f64);
+                let moved: f64 = (0..n).map(|i| (exact[i] - q0[i]).abs()).sum();
+                let (mut qp, mut qb) = (q0.clone(), q0.clone());
+                let mut s = RelaxScratch::default();
+                for _ in 0..steps {
+                    relax_pairwise(&mut qp, &c, &net, dt, &mut s).unwrap();
+                    relax_network(&mut qb, &c, &net, dt, &mut s, 1e-13).unwrap();
+                }
+                let ep: f64 = (0..n).map(|i| (qp[i] - exact[i]).abs()).sum::<f64>() / moved;
+                let eb: f64 = (0..n).map(|i| (qb[i] - exact[i]).abs()).sum::<f64>() / moved;
+                println!(
+                    "seed {seed} dt/tau_min {ratio:5.1}: pairwise {ep:.2e}, backward Euler {eb:.2e}"
+                );
+                worst.push((ratio, ep, eb));
+            }
+        }
+        for &(ratio, ep, eb) in &worst {
+            // second order: small steps are accurate; up to the fastest pair's leak time
+            // (the DEM stage's `auto` limit) more accurate than backward Euler
+            if ratio <= 1.0 {
+                assert!(
+                    ep <= eb,
+                    "dt/tau {ratio}: pairwise {ep:e} vs backward Euler {eb:e}"
+                );
+            }
+            if ratio <= 0.1 {
+                assert!(ep < 1e-3, "dt/tau {ratio}: {ep:e}");
             }
         }
     }

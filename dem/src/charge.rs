@@ -906,6 +906,32 @@ impl ChargeStage {
                 self.grounded_c[i as usize] += f;
             }
         }
+        // a clump is one rigid metal body, one conductor (its core conducts far faster than any
+        // step): its members at one potential, the body's charge shared in proportion to their
+        // self-capacitances 4π ε0 R (exactly conserved: the last member takes the remainder)
+        let cl = &world.clumps;
+        for k in 0..cl.len() {
+            let members = &cl.member[cl.members(k)];
+            if members.len() < 2 {
+                continue;
+            }
+            let (mut qsum, mut rsum) = (0.0, 0.0);
+            for &m in members {
+                qsum += s.charge[m as usize];
+                rsum += s.radius[m as usize];
+            }
+            let mut left = qsum;
+            for (idx, &m) in members.iter().enumerate() {
+                let m = m as usize;
+                let q = if idx + 1 == members.len() {
+                    left
+                } else {
+                    qsum * s.radius[m] / rsum
+                };
+                left -= q;
+                s.charge[m] = q;
+            }
+        }
         if model.breakdown {
             for i in 0..n {
                 let q = s.charge[i];

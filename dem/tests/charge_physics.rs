@@ -1414,3 +1414,63 @@ fn checkpoint_in_a_relaxation_window_continues_bit_identically() {
         assert_eq!(w.spheres.charge[i].to_bits(), r.spheres.charge[i].to_bits());
     }
 }
+
+/// A clump is one conductor: the charge stage keeps its members at one potential (the body's
+/// charge shared ∝ the members' self-capacitances) and conserves the body's charge exactly;
+/// plain spheres far from it keep theirs.
+#[test]
+fn clump_members_are_one_conductor() {
+    use dem::powder::clump::{ClumpTemplate, Sphere};
+    use dem::rigid::quat::Quat;
+    let (mut b, p, _) = builder(193e6, 0.0);
+    let (r1, r2, d) = (R, 0.5 * R, 1.2 * R);
+    let t = ClumpTemplate::new(
+        &[
+            Sphere {
+                centre: [0.0; 3],
+                radius: r1,
+            },
+            Sphere {
+                centre: [d, 0.0, 0.0],
+                radius: r2,
+            },
+        ],
+        7970.0,
+    )
+    .unwrap();
+    b.clump_with(
+        p,
+        [5e-4, 5e-4, 5e-4],
+        Quat::IDENTITY,
+        [0.0; 3],
+        [0.0; 3],
+        &t,
+    );
+    b.sphere(p, [1.5e-3, 1.5e-3, 1.5e-3], R);
+    let mut w = b.build().unwrap();
+    let mem: Vec<usize> = w.clumps.member[w.clumps.members(0)]
+        .iter()
+        .map(|&m| m as usize)
+        .collect();
+    assert_eq!(mem.len(), 2);
+    let lone = (0..w.spheres.len()).find(|i| !mem.contains(i)).unwrap();
+    // a dipole inside the body: opposite charges on the two members
+    w.spheres.charge[mem[0]] = 1e-14;
+    w.spheres.charge[mem[1]] = -3e-15;
+    w.spheres.charge[lone] = 2e-15;
+    w.enable_charge(relax_model(1e-3, &[])).unwrap();
+    for _ in 0..3 {
+        w.step().unwrap();
+        let q: Vec<f64> = mem.iter().map(|&m| w.spheres.charge[m]).collect();
+        let v: Vec<f64> = mem
+            .iter()
+            .zip(&q)
+            .map(|(&m, q)| q / self_capacitance(w.spheres.radius[m]))
+            .collect();
+        assert!((v[0] / v[1] - 1.0).abs() < 1e-12, "one potential: {v:?}");
+        assert!((q[0] + q[1] - 7e-15).abs() < 1e-28, "conserved: {q:?}");
+        // ∝ capacitance: the larger member holds 2/3 of the body's charge
+        assert!((q[0] / 7e-15 - r1 / (r1 + r2)).abs() < 1e-12);
+        assert_eq!(w.spheres.charge[lone], 2e-15);
+    }
+}

@@ -24,8 +24,9 @@
 #   the CPU-seconds measure instead: user CPU of a STEPS-step run minus that of a 1-step run
 #   (setup removed), median of REPEAT=3, cases (and the two binaries) interleaved; prints per
 #   binary and case the CPU s and its ratio to contact_only. Cases: contact_only, charge,
-#   charge_field (defaults), charge_field_tol4 (solver tolerance 1e-4), charge_field_r10
-#   (relax_every = 10), held and held_field (initial charges held: no contact charging, an
+#   charge_field (defaults: the pairwise relaxation at this dt/tau = 0.55), charge_field_net
+#   (solver = "network": backward Euler by warm-started CG at tolerance 1e-6, the former
+#   default), charge_field_r10 (relax_every = 10: a window of 5.5 tau, network), held and held_field (initial charges held: no contact charging, an
 #   insulating film; their difference is the field stage's own cost); a binary that refuses a
 #   case's keys prints "-".
 set -euo pipefail
@@ -60,14 +61,14 @@ base > "$OUT/contact_only.toml"
 
 if [ "${MODE:-}" = cpu ]; then
   { base; echo "$charge"; field ""; } > "$OUT/charge_field.toml"
-  { base; echo "$charge"; echo "tolerance = 1e-4"; field ""; } > "$OUT/charge_field_tol4.toml"
+  { base; echo "$charge"; echo 'solver = "network"'; field ""; } > "$OUT/charge_field_net.toml"
   { base; echo "$charge"; echo "relax_every = 10"; field ""; } > "$OUT/charge_field_r10.toml"
   # held charges: the charge stage with nothing to do (no contact charging, an insulating film),
   # so that held_field - held is the field stage's own cost
   held=$'\n[charge]\ndc_resistivity_ohm_m = 1e30\ncharging = false\ninitial_q_per_m = 1e-5\ninitial_bipolar = true\n'
   { base; echo "$held"; } > "$OUT/held.toml"
   { base; echo "$held"; field ""; } > "$OUT/held_field.toml"
-  cases="contact_only charge charge_field charge_field_tol4 charge_field_r10 held held_field"
+  cases="contact_only charge charge_field charge_field_net charge_field_r10 held held_field"
   for c in $cases; do sed -e "s|^steps = .*|steps = 1|" "$OUT/$c.toml" > "$OUT/${c}_s1.toml"; done
   bins="$BIN ${BEFORE:-}"
   : > "$OUT/cpu.txt"

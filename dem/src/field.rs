@@ -26,8 +26,13 @@
 //! expansions of the cells beyond (their cutoff applies to the cell centre), 5–7× cheaper than
 //! the direct sum on the 10k peer bed, with an expansion error below 1 % median (measured in
 //! docs/charge-in-dem.md). `method = "direct"`: every source within r_c one by one, binned in
-//! cells of width ≥ r_c/2 (the reference). Either way every target sums its sources in a fixed
-//! order, so the result does not depend on the number of threads. The field of the other
+//! cells of width ≥ r_c/2 (the reference). The multipole method evaluates each pair of charges
+//! in the near cells once, for both (Newton's third law, with the pair's images sharing one
+//! distance; module `multipole`). Either way the order of every addition is fixed by the
+//! particles and the grid, so the result does not depend on the number of threads. One
+//! evaluation on the 10k peer bed, one thread: ≈ 16–18 ms (it was 22 ms before the symmetric
+//! near sum and the far-kernel changes; docs/charge-in-dem.md, "Cost, issue 5 field session").
+//! The field of the other
 //! charges is recomputed every `update_every` steps (and whenever particles were re-ordered)
 //! and held in between; the own floor image and eq 10 use the current height and charge every
 //! step. The error of holding it is measured in docs/charge-in-dem.md.

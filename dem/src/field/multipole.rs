@@ -26,8 +26,36 @@
 //! to its centre, so sources within a cell width of r_c are kept or dropped with their cell:
 //! the difference from the exact per-source cutoff is measured with the expansion error.
 //!
+//! **Symmetric near field** (Newton's third law). When every source is a target (the field of
+//! the particles' own charges; not the blade-image sources), each pair of sources in the 27
+//! near cells is evaluated once: cell T pairs its sources with the later sources of T and with
+//! the sources of the near cells of higher index (a half stencil; each near cell appears once
+//! in the 27 and the relation is symmetric, so every pair is met once). The pair and its
+//! images share one distance, |x_i − x_j'| = |x_i' − x_j| = |m|, m = d + 2 h_j n, d = x_i − x_j:
+//!
+//! ```text
+//! E_i += k q_j [ (1/|d|³ − 1/|m|³) d − 2 h_j n/|m|³ ]
+//! E_j −= k q_i [ (1/|d|³ − 1/|m|³) d + 2 h_i n/|m|³ ]
+//! ```
+//!
+//! kept or dropped together on |d| ≤ r_c (minimum image where a periodic axis has fewer than
+//! five cells). Contributions to another cell's sources go to that pass's own buffer, and a
+//! serial pass adds the buffers in cell order, so the order of every addition is fixed by the
+//! grid, not by the threads. Targets without a charge, and all targets of the blade-image
+//! evaluation, sum their near sources one-sided; the opened far cells are per target, so
+//! one-sided too. The symmetric sum equals the one-sided one to round-off (≤ 1e-14 relative,
+//! tested); `DEM_FIELD_KERNEL=one-sided` (or `portable`, `portable-one-sided`: without
+//! AVX-512) switches the kernels for tests and measurements.
+//!
+//! **Far cells** of a target cell are listed nearest first (one sorted offset list per
+//! evaluation), so that the cells one target expands share the eight-wide groups, and a
+//! cell's image is not stored: the image of a cell's charges has the potential
+//! φ'(x) = −φ(R(x)) (R the reflection in the plane, M its linear part), so its field is
+//! −M E(R(x)) — the cell's own expansion evaluated at the mirrored target.
+//!
 //! Every target sums its cells in a fixed stencil order and each cell's sources in their
-//! binned order, so the result does not depend on the number of threads.
+//! binned order, so the result does not depend on the number of threads (tested bit for bit
+//! on 1 and 2 threads).
 
 use crate::laws::COULOMB_K;
 use crate::neighbor::Domain;

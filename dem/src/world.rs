@@ -124,6 +124,51 @@ fn max_with_count(a: (u64, f64, u32), b: (u64, f64, u32)) -> (u64, f64, u32) {
     }
 }
 
+/// A pair loop's contact count and largest overlap ratio, (count, ratio, particle): the
+/// particle is the smaller sphere of the pair (ties: the lower index), u32::MAX for none.
+/// Folded with [`max_with_count`], so that serial and parallel loops report the same.
+#[inline(always)]
+fn tally_contact(t: &mut (u64, f64, u32), ratio: f64, i: usize, j: usize, radius: &[f64]) {
+    t.0 += 1;
+    let p = if radius[i] <= radius[j] {
+        i as u32
+    } else {
+        j as u32
+    };
+    if ratio > t.1 || (ratio == t.1 && p < t.2) {
+        t.1 = ratio;
+        t.2 = p;
+    }
+}
+
+/// One listed pair k = (i, j) of a pair loop, with the charge stage's per-contact pass when
+/// `CHARGE` (and `charge` is given): in contact, the contact's charge state is updated and
+/// listed ([`PairCharging::touch`], [`PairCharging::record`]); apart, its contact ends.
+#[inline(always)]
+fn pair_with_charge<const CHARGE: bool>(
+    ctx: &PairCtx,
+    s: &Spheres,
+    i: usize,
+    j: usize,
+    k: usize,
+    h: &mut ContactHistory,
+    charge: Option<(&PairCharging, &mut ContactCharge, &mut PairLists)>,
+) -> Option<(PairOut, f64)> {
+    match (CHARGE, charge) {
+        (true, Some((pc, st, lists))) => {
+            let mut tap = PairTap::default();
+            let res = ctx.pair(s, i, j, h, Some((pc, &mut *st, &mut tap)));
+            if matches!(res, Some((_, ratio)) if ratio > 0.0) {
+                pc.record(lists, i, j, k, &tap);
+            } else {
+                PairCharging::apart(st);
+            }
+            res
+        }
+        _ => ctx.pair(s, i, j, h, None),
+    }
+}
+
 /// The whole simulated system. Serialisable: a checkpoint is this struct.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct World {
@@ -1201,9 +1246,15 @@ impl World {
         let nl = &mut self.nlist;
         let s = &mut self.spheres;
         let n = s.len();
-        let mut contacts = 0u64;
-        let mut max_ratio = 0.0f64;
-        let mut max_p = u32::MAX;
+        let mut tally = (0u64, 0.0f64, u32::MAX);
+        if CHARGE {
+            if let Some(c) = charge.as_mut() {
+                // one list in the serial loop: everything in pair order
+                if c.2.is_empty() {
+                    c.2.push(PairLists::default());
+                }
+            }
+        }
         for i in 0..n {
             let (a, b) = (nl.start[i] as usize, nl.start[i + 1] as usize);
             if a == b {
@@ -1216,36 +1267,15 @@ impl World {
             let mut ti = s.torque[i];
             for (kk, (&j, h)) in nl.j[a..b].iter().zip(nl.hist[a..b].iter_mut()).enumerate() {
                 let j = j as usize;
-                let res = match (CHARGE, charge.as_mut()) {
-                    (true, Some(c)) => {
-                        let (pc, st) = (c.0, &mut c.1[a + kk]);
-                        let mut tap = PairTap::default();
-                        let res = ctx.pair(s, i, j, h, Some((&pc, &mut *st, &mut tap)));
-                        if matches!(res, Some((_, ratio)) if ratio > 0.0) {
-                            // one list in the serial loop: the events in pair order
-                            if c.2.is_empty() {
-                                c.2.push(PairLists::default());
-                            }
-                            pc.record(&mut c.2[0], i, j, a + kk, &tap);
-                        } else {
-                            PairCharging::apart(st);
-                        }
-                        res
-                    }
-                    _ => ctx.pair(s, i, j, h, None),
+                let k = a + kk;
+                let ch = match charge.as_mut() {
+                    Some(c) if CHARGE => Some((&c.0, &mut c.1[k], &mut c.2[0])),
+                    _ => None,
                 };
+                let res = pair_with_charge::<CHARGE>(&ctx, s, i, j, k, h, ch);
                 if let Some((out, ratio)) = res {
                     if ratio > 0.0 {
-                        contacts += 1;
-                        let p = if s.radius[i] <= s.radius[j] {
-                            i as u32
-                        } else {
-                            j as u32
-                        };
-                        if ratio > max_ratio || (ratio == max_ratio && p < max_p) {
-                            max_ratio = ratio;
-                            max_p = p;
-                        }
+                        tally_contact(&mut tally, ratio, i, j, &s.radius);
                     }
                     fi = add(fi, out.force);
                     ti = add(ti, out.torque_i);
@@ -1258,6 +1288,7 @@ impl World {
             s.force[i] = fi;
             s.torque[i] = ti;
         }
+        let (contacts, max_ratio, max_p) = tally;
         stats.contacts = contacts;
         stats.max_overlap_ratio = max_ratio;
         stats.max_overlap_particle = if max_p == u32::MAX { 0 } else { max_p };
@@ -1329,26 +1360,16 @@ impl World {
                 .enumerate()
                 .map(|(c, ((h, b), (cst, cev)))| {
                     let base = c * CHUNK;
-                    let mut count = 0u64;
-                    let mut best = (0.0f64, u32::MAX);
+                    let mut tally = (0u64, 0.0f64, u32::MAX);
                     for (kk, (h, b)) in h.iter_mut().zip(b.iter_mut()).enumerate() {
                         let k = base + kk;
                         let i = pi[k] as usize;
                         let j = jv[k] as usize;
-                        let res = match (CHARGE, &pc, cev.as_deref_mut()) {
-                            (true, Some(pc), Some(ev)) => {
-                                let st = &mut cst[kk];
-                                let mut tap = PairTap::default();
-                                let res = ctx.pair(s, i, j, h, Some((pc, &mut *st, &mut tap)));
-                                if matches!(res, Some((_, ratio)) if ratio > 0.0) {
-                                    pc.record(ev, i, j, k, &tap);
-                                } else {
-                                    PairCharging::apart(st);
-                                }
-                                res
-                            }
-                            _ => ctx.pair(s, i, j, h, None),
+                        let ch = match (&pc, cev.as_deref_mut()) {
+                            (Some(pc), Some(ev)) if CHARGE => Some((pc, &mut cst[kk], ev)),
+                            _ => None,
                         };
+                        let res = pair_with_charge::<CHARGE>(&ctx, s, i, j, k, h, ch);
                         match res {
                             Some((out, ratio)) => {
                                 *b = PairBuf {
@@ -1358,21 +1379,13 @@ impl World {
                                     active: true,
                                 };
                                 if ratio > 0.0 {
-                                    count += 1;
-                                    let p = if s.radius[i] <= s.radius[j] {
-                                        i as u32
-                                    } else {
-                                        j as u32
-                                    };
-                                    if ratio > best.0 || (ratio == best.0 && p < best.1) {
-                                        best = (ratio, p);
-                                    }
+                                    tally_contact(&mut tally, ratio, i, j, &s.radius);
                                 }
                             }
                             None => b.active = false,
                         }
                     }
-                    (count, best.0, best.1)
+                    tally
                 })
                 .reduce(|| (0u64, 0.0f64, u32::MAX), max_with_count)
         };

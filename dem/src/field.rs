@@ -322,7 +322,8 @@ impl FieldStage {
         })
     }
 
-    /// Work of the last multipole evaluation: (near-field source visits, far-field cell
+    /// Work of the last multipole evaluation: (near-field source visits — a pair of the
+    /// symmetric near sum counted once for its two particles —, far-field cell
     /// expansions evaluated), summed over all targets (0, 0 for the direct method).
     pub fn last_work(&self) -> (u64, u64) {
         (self.grid.near_evals, self.grid.far_evals)

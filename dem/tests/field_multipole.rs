@@ -195,7 +195,7 @@ fn field_evaluation_cost() {
     let (near, far) = w.field.as_ref().unwrap().last_work();
     let n = w.spheres.len() as f64;
     println!(
-        "field evaluation: {:.2} ms ({:.2} us per particle); near-field source visits {:.0} and far cells {:.0} per particle",
+        "field evaluation: {:.2} ms ({:.2} us per particle); near-field source visits {:.0} (a symmetric pair counted once) and far cells {:.0} per particle",
         best * 1e3,
         best * 1e6 / n,
         near as f64 / n,

@@ -2097,6 +2097,7 @@ mod tests {
         (x, q)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn evaluate(
         domain: &Domain,
         x: &[Vec3],

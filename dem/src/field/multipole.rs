@@ -869,6 +869,7 @@ impl MultipoleGrid {
         }
     }
 
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     fn sources(&self) -> Sources<'_> {
         Sources {
             x: &self.sx,
@@ -1169,6 +1170,7 @@ struct CellPart {
 }
 
 /// The sources' columns, for the wide kernels.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) struct Sources<'a> {
     x: &'a [f64],
     y: &'a [f64],

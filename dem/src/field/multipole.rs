@@ -502,7 +502,7 @@ impl MultipoleGrid {
                 let len = st.forward.last().map_or(sb - sa, |r| r.3 + r.1 - r.0);
                 part.buf = [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
                 for p in sa..sb {
-                    let de = this.pair_dispatch(p, sa, &st.forward, &ctx, &mut part.buf);
+                    let de = this.pair_dispatch(p, &st.forward, &ctx, &mut part.buf);
                     part.nn += st.forward.iter().map(|r| (r.1 - r.0) as u64).sum::<u64>()
                         - (p + 1 - sa) as u64;
                     // the field at p of the pairs it is the first of: own buffer slot
@@ -829,14 +829,7 @@ impl MultipoleGrid {
 
     /// [`Self::pair_sum`] with the image and minimum-image variants chosen at run time.
     #[inline]
-    fn pair_dispatch(
-        &self,
-        p: usize,
-        sa: usize,
-        runs: &[Run],
-        ctx: &Ctx,
-        buf: &mut [Vec<f64>; 3],
-    ) -> Vec3 {
+    fn pair_dispatch(&self, p: usize, runs: &[Run], ctx: &Ctx, buf: &mut [Vec<f64>; 3]) -> Vec3 {
         let [bx, by, bz] = buf;
         #[cfg(target_arch = "x86_64")]
         if self.wide && !ctx.min_image {
@@ -845,11 +838,9 @@ impl MultipoleGrid {
             return unsafe {
                 match ctx.plane {
                     Some((_, nrm)) => {
-                        avx512::pair_sum::<true>(&s, p, sa, runs, ctx.rc2, nrm, bx, by, bz)
+                        avx512::pair_sum::<true>(&s, p, runs, ctx.rc2, nrm, bx, by, bz)
                     }
-                    None => {
-                        avx512::pair_sum::<false>(&s, p, sa, runs, ctx.rc2, [0.0; 3], bx, by, bz)
-                    }
+                    None => avx512::pair_sum::<false>(&s, p, runs, ctx.rc2, [0.0; 3], bx, by, bz),
                 }
             };
         }
@@ -862,10 +853,10 @@ impl MultipoleGrid {
             };
         }
         match (ctx.plane, ctx.min_image) {
-            (Some((_, nrm)), false) => self.pair_sum::<true, false>(p, sa, runs, ctx.rc2, nrm, buf),
-            (Some((_, nrm)), true) => self.pair_sum::<true, true>(p, sa, runs, ctx.rc2, nrm, buf),
-            (None, false) => self.pair_sum::<false, false>(p, sa, runs, ctx.rc2, [0.0; 3], buf),
-            (None, true) => self.pair_sum::<false, true>(p, sa, runs, ctx.rc2, [0.0; 3], buf),
+            (Some((_, nrm)), false) => self.pair_sum::<true, false>(p, runs, ctx.rc2, nrm, buf),
+            (Some((_, nrm)), true) => self.pair_sum::<true, true>(p, runs, ctx.rc2, nrm, buf),
+            (None, false) => self.pair_sum::<false, false>(p, runs, ctx.rc2, [0.0; 3], buf),
+            (None, true) => self.pair_sum::<false, true>(p, runs, ctx.rc2, [0.0; 3], buf),
         }
     }
 
@@ -880,9 +871,9 @@ impl MultipoleGrid {
         }
     }
 
-    /// The symmetric near sum of source `p` (the first source of its cell at `sa`): every
-    /// pair (p, k) with k a later source of its own cell or a source of a forward run
-    /// (`runs[0]` is the own cell, buffer offset 0), within the cutoff, evaluated once. Returns
+    /// The symmetric near sum of source `p`: every pair (p, k) with k a later source of its own
+    /// cell or a source of a forward run (`runs[0]` is the own cell, from its first source at
+    /// buffer offset 0; it may run on into the next cell), within the cutoff, evaluated once. Returns
     /// the field at p; adds the field of p (and of its image) at k to the buffer slot of k.
     /// With the separation d = x_p − x_k and the heights h above the plane, |x_p − x_k'| =
     /// |x_p' − x_k| = |m|, m = d + 2 h_k n, and
@@ -899,7 +890,6 @@ impl MultipoleGrid {
     fn pair_sum<const IMAGES: bool, const MIN_IMAGE: bool>(
         &self,
         p: usize,
-        sa: usize,
         runs: &[Run],
         rc2: f64,
         nrm: Vec3,
@@ -959,7 +949,6 @@ impl MultipoleGrid {
                 }
             }
         }
-        let _ = sa;
         [ex - en * nrm[0], ey - en * nrm[1], ez - en * nrm[2]]
     }
     /// Exact field at `xi` of sources a..b (and their images when `IMAGES`) within the cutoff,
@@ -1572,7 +1561,6 @@ mod avx512 {
     pub(super) unsafe fn pair_sum<const IMAGES: bool>(
         s: &super::Sources,
         p: usize,
-        sa: usize,
         runs: &[super::Run],
         rc2: f64,
         nrm: Vec3,
@@ -1682,7 +1670,6 @@ mod avx512 {
                 k += 8;
             }
         }
-        let _ = sa;
         let e_n = _mm512_reduce_add_pd(en);
         [
             _mm512_reduce_add_pd(ex) - e_n * nrm[0],

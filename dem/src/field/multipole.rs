@@ -45,7 +45,10 @@
 //! evaluation, sum their near sources one-sided; the opened far cells are per target, so
 //! one-sided too. The symmetric sum equals the one-sided one to round-off (≤ 1e-14 relative,
 //! tested); `DEM_FIELD_KERNEL=one-sided` (or `portable`, `portable-one-sided`: without
-//! AVX-512) switches the kernels for tests and measurements.
+//! AVX-512) switches the kernels for tests and measurements. Measured on the 10k peer bed, one
+//! thread, one evaluation (docs/charge-in-dem.md, "Cost, issue 5 field session"): 15.7–16.2 ms
+//! against 17.3–17.7 ms one-sided and 22.2 ms before this work; 444 instead of 658 near-field
+//! source visits per particle (≈ 230 of them the opened far cells', one-sided).
 //!
 //! **Far cells** of a target cell are listed nearest first (one sorted offset list per
 //! evaluation), so that the cells one target expands share the eight-wide groups, and a

@@ -193,25 +193,56 @@ impl ChargeModel {
     }
 }
 
-/// State of one contact for charging.
+/// State of one contact for charging (24 bytes: the pair loop streams one per listed pair, and
+/// writes it only when the contact begins or its area grows).
+/// Whether the contact is on, and (with `relax_every` > 1) its ∫G dt, are kept beside it in
+/// [`PairState`]; the impact-time factor t_c,phys/t_c,sim = (E*_sim/E*_phys)^(2/5) is one per
+/// material pair (the Hertz duration's dependence on mass, radius and speed cancels).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactCharge {
-    /// In contact at the last charge step.
-    pub active: bool,
     /// Largest contact area so far, m² (physical modulus).
     pub max_area: f64,
-    /// Time in contact, s.
-    pub age: f64,
-    /// Simulated Hertz duration at the normal approach speed v0 of first touch, s (∞ for a
-    /// contact that began at rest).
-    pub t_sim: f64,
-    /// t_c,phys / t_c,sim (1 for a contact that began at rest).
-    pub time_scale: f64,
+    /// End of the impact phase, s of simulated time: the time of first touch plus the
+    /// simulated Hertz duration t_c,sim at the normal approach speed v0 of first touch (−∞ for
+    /// a contact that began at rest: no impact phase).
+    pub impact_end: f64,
     /// Peak area of the physical Hertz impact at v0, π R* δ_max(v0, E*_phys), m² (0 at rest).
     pub impact_area: f64,
-    /// ∫G dt since the last relaxation, C/V (S·s), with `relax_every` > 1 (kept when the
-    /// contact ends or begins again, until the relaxation has used it).
-    pub g_dt: f64,
+}
+
+/// The per-pair charge state the pair loop updates, aligned with the neighbour list (a
+/// structure of arrays, or a chunk of one): the contact states, their in-contact flags and,
+/// with `relax_every` > 1, their ∫G dt since the last relaxation, C/V (S·s; kept when the
+/// contact ends or begins again, until the relaxation has used it; empty otherwise).
+pub(crate) struct PairState<'a> {
+    pub(crate) st: &'a mut [ContactCharge],
+    pub(crate) active: &'a mut [bool],
+    pub(crate) g_dt: &'a mut [f64],
+}
+
+impl<'a> PairState<'a> {
+    /// The same state, borrowed again.
+    pub(crate) fn reborrow(&mut self) -> PairState<'_> {
+        PairState {
+            st: self.st,
+            active: self.active,
+            g_dt: self.g_dt,
+        }
+    }
+
+    /// The state in chunks of `size` pairs (the pair loop's parallel chunks).
+    pub(crate) fn chunks(self, size: usize) -> Vec<PairState<'a>> {
+        let mut g = self.g_dt.chunks_mut(size);
+        self.st
+            .chunks_mut(size)
+            .zip(self.active.chunks_mut(size))
+            .map(|(st, active)| PairState {
+                st,
+                active,
+                g_dt: g.next().unwrap_or(&mut []),
+            })
+            .collect()
+    }
 }
 
 /// The charge stage of a world: model, per-contact state, per-particle history, totals.
@@ -221,14 +252,18 @@ pub struct ChargeStage {
     pub model: ChargeModel,
     /// Grounded flag per wall.
     grounded: Vec<bool>,
-    /// Per neighbour-list pair.
+    /// Per neighbour-list pair: the contact state, in contact, ∫G dt (`relax_every` > 1 only).
     pairs: Vec<ContactCharge>,
+    pair_active: Vec<bool>,
+    pair_g_dt: Vec<f64>,
     /// Ids (i, j) of each active pair.
     pair_ids: Vec<(u64, u64)>,
     /// Neighbour-list builds when `pairs` was aligned.
     builds: u64,
-    /// Per (particle, wall): `walls[i * n_walls + w]`.
+    /// Per (particle, wall): `walls[i * n_walls + w]`; in contact; ∫G dt (`relax_every` > 1).
     walls: Vec<ContactCharge>,
+    wall_active: Vec<bool>,
+    wall_g_dt: Vec<f64>,
     /// Particle ids the per-particle arrays are aligned with.
     ids: Vec<u64>,
     /// Net charge gained by contact charging, per particle, C.
@@ -298,6 +333,8 @@ struct Scratch {
     /// 4π ε0 (1 − e^(−f x/2)), F/m, and a wall contact's 1 − e^(−f x), x = Δt g/(4π ε0).
     a_impact: Vec<f64>,
     b_impact: Vec<f64>,
+    /// t_c,phys/t_c,sim = (E*_sim/E*_phys)^(2/5) per material pair.
+    impact_factor: Vec<f64>,
 }
 
 /// What the per-contact pass finds on one touching pair in one step.
@@ -380,6 +417,10 @@ pub(crate) struct PairCharging<'a> {
     a_rest: f64,
     /// The same in an impact's first t_c,sim, per material pair (`Scratch::a_impact`).
     a_impact: &'a [f64],
+    /// t_c,phys/t_c,sim = (E*_sim/E*_phys)^(2/5) per material pair.
+    impact_factor: &'a [f64],
+    /// The simulated time of this step's contacts, s.
+    now: f64,
 }
 
 impl PairCharging<'_> {
@@ -390,18 +431,18 @@ impl PairCharging<'_> {
     #[inline(always)]
     pub(crate) fn touch(
         &self,
-        st: &mut ContactCharge,
+        ps: &mut PairState,
+        k: usize,
         tap: &mut PairTap,
         ck: usize,
         c: &PairCoeffs,
         g: &ContactGeometry,
     ) {
-        let began = !st.active;
+        let st = &mut ps.st[k];
+        let began = !ps.active[k];
         if began {
-            let vn = -dot(g.vr, g.n);
-            let g_dt = st.g_dt;
-            *st = begin(vn, g.m_eff, g.r_eff, c.e_star, c.e_star_physical);
-            st.g_dt = g_dt;
+            *st = begin_pair(g, c, self.now);
+            ps.active[k] = true;
         }
         let area = contact_area(st, g.delta, g.r_eff, self.load_area[ck]);
         let darea = if area > st.max_area {
@@ -411,12 +452,11 @@ impl PairCharging<'_> {
         } else {
             0.0
         };
-        let factor = conduction_factor(st, self.physical);
+        let factor = conduction_factor(st, self.physical, self.impact_factor[ck], self.now);
         let cond = self.g_per * g.r_eff * factor;
         if self.windowed {
-            st.g_dt += cond * self.dt;
+            ps.g_dt[k] += cond * self.dt;
         }
-        st.age += self.dt;
         // the edge's weight: G, or the pairwise coefficient C_eff (1 − e^(−Δt/(2τ))) with
         // C_eff = 4π ε0 R* (self-capacitances 4π ε0 R) and Δt/τ = factor × x_rest
         let w = if !self.pairwise {
@@ -460,9 +500,9 @@ impl PairCharging<'_> {
     /// A listed pair not in contact: its contact (if any) has ended (written only then, so
     /// that the pass leaves the state of pairs that stay apart untouched).
     #[inline(always)]
-    pub(crate) fn apart(st: &mut ContactCharge) {
-        if st.active {
-            st.active = false;
+    pub(crate) fn apart(ps: &mut PairState, k: usize) {
+        if ps.active[k] {
+            ps.active[k] = false;
         }
     }
 }
@@ -490,9 +530,13 @@ impl ChargeStage {
             model,
             grounded,
             pairs: Vec::new(),
+            pair_active: Vec::new(),
+            pair_g_dt: Vec::new(),
             pair_ids: Vec::new(),
             builds: u64::MAX,
             walls: vec![ContactCharge::default(); n * world.walls.len()],
+            wall_active: vec![false; n * world.walls.len()],
+            wall_g_dt: Vec::new(),
             ids: world.spheres.id.clone(),
             transferred_c: vec![0.0; n],
             contacts: vec![0; n],
@@ -542,6 +586,8 @@ impl ChargeStage {
                 }
             ];
             let mut ws = vec![ContactCharge::default(); n * nw];
+            let mut wa = vec![false; n * nw];
+            let mut wg = vec![0.0; if self.wall_g_dt.is_empty() { 0 } else { n * nw }];
             for (i, id) in s.id.iter().enumerate() {
                 if let Some(&o) = old.get(id) {
                     tr[i] = self.transferred_c.get(o).copied().unwrap_or(0.0);
@@ -555,6 +601,12 @@ impl ChargeStage {
                     }
                     if (o + 1) * nw <= self.walls.len() {
                         ws[i * nw..(i + 1) * nw].copy_from_slice(&self.walls[o * nw..(o + 1) * nw]);
+                        wa[i * nw..(i + 1) * nw]
+                            .copy_from_slice(&self.wall_active[o * nw..(o + 1) * nw]);
+                        if !wg.is_empty() {
+                            wg[i * nw..(i + 1) * nw]
+                                .copy_from_slice(&self.wall_g_dt[o * nw..(o + 1) * nw]);
+                        }
                     }
                 }
             }
@@ -564,29 +616,55 @@ impl ChargeStage {
             self.correction = dv;
             self.correction_prev = dp;
             self.walls = ws;
+            self.wall_active = wa;
+            self.wall_g_dt = wg;
             self.ids.clone_from(&s.id);
         }
+        let windowed = self.model.relax_every > 1;
+        if windowed && self.wall_g_dt.len() != n * nw {
+            self.wall_g_dt.resize(n * nw, 0.0);
+        }
+        if self.wall_active.len() != n * nw {
+            self.walls.resize(n * nw, ContactCharge::default());
+            self.wall_active.resize(n * nw, false);
+        }
         let nl = &world.nlist;
-        if self.builds != nl.builds || self.pairs.len() != nl.j.len() {
-            let mut old: HashMap<(u64, u64), ContactCharge> = HashMap::new();
+        if self.builds != nl.builds
+            || self.pairs.len() != nl.j.len()
+            || (windowed && self.pair_g_dt.len() != nl.j.len())
+        {
+            let mut old: HashMap<(u64, u64), (ContactCharge, bool, f64)> = HashMap::new();
             // active contacts, and ended ones whose ∫G dt the next relaxation has not used yet
-            for (st, key) in self.pairs.iter().zip(&self.pair_ids) {
-                if st.active || st.g_dt > 0.0 {
-                    old.insert(*key, *st);
+            for (k, (st, key)) in self.pairs.iter().zip(&self.pair_ids).enumerate() {
+                let active = self.pair_active.get(k).copied().unwrap_or(false);
+                let g_dt = self.pair_g_dt.get(k).copied().unwrap_or(0.0);
+                if active || g_dt > 0.0 {
+                    old.insert(*key, (*st, active, g_dt));
                 }
             }
+            let np = nl.j.len();
             self.pairs.clear();
-            self.pairs.resize(nl.j.len(), ContactCharge::default());
+            self.pairs.resize(np, ContactCharge::default());
+            self.pair_active.clear();
+            self.pair_active.resize(np, false);
+            self.pair_g_dt.clear();
+            if windowed {
+                self.pair_g_dt.resize(np, 0.0);
+            }
             self.pair_ids.clear();
-            self.pair_ids.resize(nl.j.len(), (0, 0));
+            self.pair_ids.resize(np, (0, 0));
             if !old.is_empty() {
                 for i in 0..n {
                     for k in nl.start[i] as usize..nl.start[i + 1] as usize {
                         let j = nl.j[k] as usize;
                         let key = (s.id[i], s.id[j]);
                         let st = old.get(&key).or_else(|| old.get(&(key.1, key.0)));
-                        if let Some(st) = st {
-                            self.pairs[k] = *st;
+                        if let Some(&(st, active, g_dt)) = st {
+                            self.pairs[k] = st;
+                            self.pair_active[k] = active;
+                            if let Some(g) = self.pair_g_dt.get_mut(k) {
+                                *g = g_dt;
+                            }
                             self.pair_ids[k] = key;
                         }
                     }
@@ -605,7 +683,7 @@ impl ChargeStage {
         &mut self,
         world: &World,
         dt: f64,
-    ) -> (PairCharging<'_>, &mut [ContactCharge], &mut Vec<PairLists>) {
+    ) -> (PairCharging<'_>, PairState<'_>, &mut Vec<PairLists>) {
         self.sync(world);
         let nm = world.materials.len();
         let la = &mut self.scratch.load_area;
@@ -631,8 +709,10 @@ impl ChargeStage {
         let sc = &mut self.scratch;
         sc.a_impact.clear();
         sc.b_impact.clear();
+        sc.impact_factor.clear();
         for &(e_sim, e_phys) in &sc.moduli {
             let f = (e_sim / e_phys).powf(0.4);
+            sc.impact_factor.push(f);
             sc.a_impact
                 .push(four_pi_eps * one_minus_exp_neg(0.5 * f * x_rest));
             sc.b_impact.push(one_minus_exp_neg(f * x_rest));
@@ -647,8 +727,14 @@ impl ChargeStage {
                 pairwise: self.pairwise(dt),
                 a_rest: four_pi_eps * one_minus_exp_neg(0.5 * x_rest),
                 a_impact: &self.scratch.a_impact,
+                impact_factor: &self.scratch.impact_factor,
+                now: world.time,
             },
-            &mut self.pairs,
+            PairState {
+                st: &mut self.pairs,
+                active: &mut self.pair_active,
+                g_dt: &mut self.pair_g_dt,
+            },
             &mut self.events,
         )
     }
@@ -770,23 +856,25 @@ impl ChargeStage {
         // a resting contact's Δt/τ for a grounded wall: G/C = g R/(4π ε0 R)
         let x_rest = dt * g_per / (4.0 * std::f64::consts::PI * EPSILON_0);
         let b_rest = one_minus_exp_neg(x_rest);
-        for i in 0..n {
-            for (w, wall) in world.walls.iter().enumerate() {
-                let st = &mut self.walls[i * nw + w];
-                let wc = self.wall_tap[i * nw + w];
-                if wc.delta <= 0.0 {
-                    if st.active {
-                        st.active = false;
-                    }
-                    continue;
+        // one flat pass over the (particle, wall) slots: most are apart, and skip at once
+        for slot in 0..n * nw {
+            let wc = self.wall_tap[slot];
+            if wc.delta <= 0.0 {
+                if self.wall_active[slot] {
+                    self.wall_active[slot] = false;
                 }
+                continue;
+            }
+            let (i, w) = (slot / nw, slot % nw);
+            let wall = &world.walls[w];
+            {
+                let st = &mut self.walls[slot];
                 let ck = s.material[i] as usize * nm + wall.material as usize;
                 let (e_sim, e_phys) = sc.moduli[ck];
                 let (r_eff, m_eff) = (s.radius[i], s.mass[i]);
-                if !st.active {
-                    let g_dt = st.g_dt;
-                    *st = begin(wc.vn, m_eff, r_eff, e_sim, e_phys);
-                    st.g_dt = g_dt;
+                if !self.wall_active[slot] {
+                    *st = begin(wc.vn, m_eff, r_eff, e_sim, e_phys, world.time);
+                    self.wall_active[slot] = true;
                     self.contacts[i] += 1;
                 }
                 let area = contact_area(st, wc.delta, r_eff, sc.load_area[ck]);
@@ -799,12 +887,16 @@ impl ChargeStage {
                     self.transferred_c[i] += dq;
                     self.to_walls_c -= dq;
                 }
-                let factor = conduction_factor(st, model.impact_time_physical);
+                let factor = conduction_factor(
+                    st,
+                    model.impact_time_physical,
+                    sc.impact_factor[ck],
+                    world.time,
+                );
                 let g = g_per * r_eff * factor;
-                st.age += dt;
                 if self.grounded[w] && g > 0.0 {
                     if windowed {
-                        st.g_dt += g * dt;
+                        self.wall_g_dt[slot] += g * dt;
                     } else if pairwise {
                         let b = if factor == 1.0 {
                             b_rest
@@ -830,17 +922,17 @@ impl ChargeStage {
                 // every pair and wall slot that conducted in the window, in list order
                 for i in 0..n {
                     for k in nl.start[i] as usize..nl.start[i + 1] as usize {
-                        let st = &mut self.pairs[k];
-                        if st.g_dt > 0.0 {
-                            sc.net.edge(i, nl.j[k] as usize, st.g_dt);
-                            st.g_dt = 0.0;
+                        let g = &mut self.pair_g_dt[k];
+                        if *g > 0.0 {
+                            sc.net.edge(i, nl.j[k] as usize, *g);
+                            *g = 0.0;
                         }
                     }
                 }
-                for (k, st) in self.walls.iter_mut().enumerate() {
-                    if st.g_dt > 0.0 {
-                        sc.net.sink(k / nw, st.g_dt);
-                        st.g_dt = 0.0;
+                for (k, g) in self.wall_g_dt.iter_mut().enumerate() {
+                    if *g > 0.0 {
+                        sc.net.sink(k / nw, *g);
+                        *g = 0.0;
                     }
                 }
             }
@@ -952,29 +1044,37 @@ impl ChargeStage {
     }
 }
 
-/// The state of a contact at first touch with normal approach speed `vn` (m/s, > 0 approaching).
-fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64) -> ContactCharge {
+/// [`begin`] for a pair contact of geometry `g` (approach speed −v_r·n); out of line, so that
+/// the pair loop's hot path stays small.
+#[cold]
+#[inline(never)]
+fn begin_pair(g: &ContactGeometry, c: &PairCoeffs, now: f64) -> ContactCharge {
+    begin(
+        -dot(g.vr, g.n),
+        g.m_eff,
+        g.r_eff,
+        c.e_star,
+        c.e_star_physical,
+        now,
+    )
+}
+
+/// The state of a contact at first touch, at simulated time `now` (s), with normal approach
+/// speed `vn` (m/s, > 0 approaching).
+fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64, now: f64) -> ContactCharge {
     let v0 = vn.max(0.0);
-    let (t_sim, time_scale) = if v0 > 0.0 {
-        let ts = hertz_contact_duration(m_eff, r_eff, e_sim, v0);
-        let tp = hertz_contact_duration(m_eff, r_eff, e_phys, v0);
-        (ts, tp / ts)
+    if v0 > 0.0 {
+        ContactCharge {
+            max_area: 0.0,
+            impact_end: now + hertz_contact_duration(m_eff, r_eff, e_sim, v0),
+            impact_area: hertz_impact_max_area(m_eff, r_eff, e_phys, v0),
+        }
     } else {
-        (f64::INFINITY, 1.0)
-    };
-    let impact_area = if v0 > 0.0 {
-        hertz_impact_max_area(m_eff, r_eff, e_phys, v0)
-    } else {
-        0.0
-    };
-    ContactCharge {
-        active: true,
-        max_area: 0.0,
-        age: 0.0,
-        t_sim,
-        time_scale,
-        impact_area,
-        g_dt: 0.0,
+        ContactCharge {
+            max_area: 0.0,
+            impact_end: f64::NEG_INFINITY,
+            impact_area: 0.0,
+        }
     }
 }
 
@@ -999,11 +1099,12 @@ fn contact_area(st: &ContactCharge, delta: f64, r_eff: f64, area_factor: f64) ->
     (area_factor * r_eff * delta).max(st.impact_area)
 }
 
-/// The conductance factor of a contact at its present age.
+/// The conductance factor of a contact at simulated time `now`: `impact_factor` =
+/// t_c,phys/t_c,sim of its material pair in an impact's first t_c,sim, else 1.
 #[inline]
-fn conduction_factor(st: &ContactCharge, physical: bool) -> f64 {
-    if physical && st.age < st.t_sim {
-        st.time_scale
+fn conduction_factor(st: &ContactCharge, physical: bool, impact_factor: f64, now: f64) -> f64 {
+    if physical && now < st.impact_end {
+        impact_factor
     } else {
         1.0
     }

@@ -24,7 +24,7 @@
 //! the pairs are evaluated in parallel into a buffer and gathered per particle in the same
 //! order, so 1 and N threads give bit-identical results (tested).
 
-use crate::charge::{ContactCharge, PairCharging, PairLists, PairTap, WallTap};
+use crate::charge::{PairCharging, PairLists, PairState, PairTap, WallTap};
 use crate::contact::extra::PairBodies;
 use crate::contact::{resolve, ContactGeometry, ContactHistory, ContactModel, PairCoeffs, PairOut};
 use crate::material::{rayleigh_time, Material, PairProps};
@@ -98,11 +98,7 @@ pub struct StageTimes {
 /// The charge stage's per-contact pass as the pair loop sees it: constants, the per-pair state
 /// aligned with the neighbour list, and the compact list of the step's charge events (one
 /// list per pair chunk, in pair order, with the relaxation's edges; [`PairLists`]).
-type ChargePass<'a> = (
-    PairCharging<'a>,
-    &'a mut [ContactCharge],
-    &'a mut Vec<PairLists>,
-);
+type ChargePass<'a> = (PairCharging<'a>, PairState<'a>, &'a mut Vec<PairLists>);
 
 /// Buffer entry of the parallel pair path.
 #[derive(Debug, Clone, Copy, Default)]
@@ -142,9 +138,11 @@ fn tally_contact(t: &mut (u64, f64, u32), ratio: f64, i: usize, j: usize, radius
 }
 
 /// One listed pair k = (i, j) of a pair loop, with the charge stage's per-contact pass when
-/// `CHARGE` (and `charge` is given): in contact, the contact's charge state is updated and
-/// listed ([`PairCharging::touch`], [`PairCharging::record`]); apart, its contact ends.
+/// `CHARGE` (and `charge` is given: the per-pair state and the index `kk` of the pair in it):
+/// in contact, the contact's charge state is updated and listed ([`PairCharging::touch`],
+/// [`PairCharging::record`]); apart, its contact ends.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn pair_with_charge<const CHARGE: bool>(
     ctx: &PairCtx,
     s: &Spheres,
@@ -152,16 +150,16 @@ fn pair_with_charge<const CHARGE: bool>(
     j: usize,
     k: usize,
     h: &mut ContactHistory,
-    charge: Option<(&PairCharging, &mut ContactCharge, &mut PairLists)>,
+    charge: Option<(&PairCharging, &mut PairState, usize, &mut PairLists)>,
 ) -> Option<(PairOut, f64)> {
     match (CHARGE, charge) {
-        (true, Some((pc, st, lists))) => {
+        (true, Some((pc, ps, kk, lists))) => {
             let mut tap = PairTap::default();
-            let res = ctx.pair(s, i, j, h, Some((pc, &mut *st, &mut tap)));
+            let res = ctx.pair(s, i, j, h, Some((pc, &mut *ps, kk, &mut tap)));
             if matches!(res, Some((_, ratio)) if ratio > 0.0) {
                 pc.record(lists, i, j, k, &tap);
             } else {
-                PairCharging::apart(st);
+                PairCharging::apart(ps, kk);
             }
             res
         }
@@ -1269,7 +1267,7 @@ impl World {
                 let j = j as usize;
                 let k = a + kk;
                 let ch = match charge.as_mut() {
-                    Some(c) if CHARGE => Some((&c.0, &mut c.1[k], &mut c.2[0])),
+                    Some(c) if CHARGE => Some((&c.0, &mut c.1, k, &mut c.2[0])),
                     _ => None,
                 };
                 let res = pair_with_charge::<CHARGE>(&ctx, s, i, j, k, h, ch);
@@ -1333,18 +1331,23 @@ impl World {
         // without it)
         let (pc, mut ch_chunks): (
             Option<PairCharging>,
-            Vec<(&mut [ContactCharge], Option<&mut PairLists>)>,
+            Vec<(Option<PairState>, Option<&mut PairLists>)>,
         ) = match charge {
             Some((pc, st, ev)) => {
                 ev.resize_with(np.div_ceil(CHUNK), PairLists::default);
                 (
                     Some(*pc),
-                    st.chunks_mut(CHUNK).zip(ev.iter_mut().map(Some)).collect(),
+                    st.reborrow()
+                        .chunks(CHUNK)
+                        .into_iter()
+                        .map(Some)
+                        .zip(ev.iter_mut().map(Some))
+                        .collect(),
                 )
             }
             None => (
                 None,
-                std::iter::repeat_with(|| (&mut [][..], None))
+                std::iter::repeat_with(|| (None, None))
                     .take(np.div_ceil(CHUNK))
                     .collect(),
             ),
@@ -1366,7 +1369,9 @@ impl World {
                         let i = pi[k] as usize;
                         let j = jv[k] as usize;
                         let ch = match (&pc, cev.as_deref_mut()) {
-                            (Some(pc), Some(ev)) if CHARGE => Some((pc, &mut cst[kk], ev)),
+                            (Some(pc), Some(ev)) if CHARGE => {
+                                cst.as_mut().map(|ps| (pc, ps, kk, &mut *ev))
+                            }
                             _ => None,
                         };
                         let res = pair_with_charge::<CHARGE>(&ctx, s, i, j, k, h, ch);
@@ -1754,7 +1759,7 @@ impl<'a> PairCtx<'a> {
         i: usize,
         j: usize,
         h: &mut ContactHistory,
-        charge: Option<(&PairCharging, &mut ContactCharge, &mut PairTap)>,
+        charge: Option<(&PairCharging, &mut PairState, usize, &mut PairTap)>,
     ) -> Option<(PairOut, f64)> {
         macro_rules! at {
             ($v:expr, $k:expr) => {{
@@ -1844,9 +1849,9 @@ impl<'a> PairCtx<'a> {
                 0.0,
             ));
         }
-        if let Some((pc, st, tap)) = charge {
+        if let Some((pc, ps, kk, tap)) = charge {
             // in contact: the charge stage's per-contact pass (crate::charge)
-            pc.touch(st, tap, ck, c, &g);
+            pc.touch(ps, kk, tap, ck, c, &g);
         }
         let out = resolve(self.model, c, &g, h, self.dt, extra);
         Some((out, delta / ri.min(rj)))

@@ -235,6 +235,7 @@ fn summary_json(
             "to_ground_C": c.to_ground_c,
             "to_walls_C": c.to_walls_c,
             "to_gas_C": c.to_gas_c,
+            "relaxation_solver": if c.pairwise(w.dt) { "pairwise" } else { "network" },
             "relaxation_iterations": c.iterations,
             "relaxation_solves": c.solves,
         })),

@@ -343,8 +343,9 @@ pub(crate) struct PairTap {
     /// Growth of the contact's largest area in this step, m² (0: none; the condenser charges
     /// in proportion to it).
     darea: f64,
-    /// Conductance of the contact, S (0: not touching).
-    g: f64,
+    /// The contact's weight as an edge of the relaxation: the pairwise half-step coefficient
+    /// C_eff (1 − e^(−Δt/(2τ))), F, or (network solver) its conductance G, S; 0: none.
+    w: f64,
     /// The contact began in this step.
     began: bool,
 }
@@ -466,7 +467,7 @@ impl PairCharging<'_> {
         } else {
             self.a_impact[ck] * g.r_eff
         };
-        *tap = PairTap { darea, g: w, began };
+        *tap = PairTap { darea, w, began };
     }
 
     /// After [`PairCharging::touch`] of pair `k` = (i, j): lists the contact in the step's
@@ -488,11 +489,11 @@ impl PairCharging<'_> {
                 tap: *tap,
             });
         }
-        if !self.windowed && tap.g > 0.0 {
+        if !self.windowed && tap.w > 0.0 {
             lists.edges.push(PairEdge {
                 i: i as u32,
                 j: j as u32,
-                a: tap.g,
+                a: tap.w,
             });
         }
     }

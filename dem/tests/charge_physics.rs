@@ -1312,25 +1312,11 @@ fn warm_start_gives_the_reference_solution_within_the_tolerance() {
 /// its members in proportion to their self-capacitance (radius); plain spheres keep their own.
 #[test]
 fn initial_charge_is_one_per_body_shared_by_capacitance() {
-    use dem::powder::clump::{ClumpTemplate, Sphere};
     use dem::rigid::quat::Quat;
     let (mut b, p, _) = builder(193e6, 0.0);
     // members R and R/2 with centres 1.2 R apart (overlapping: a connected body)
     let (r1, r2, d) = (R, 0.5 * R, 1.2 * R);
-    let t = ClumpTemplate::new(
-        &[
-            Sphere {
-                centre: [0.0; 3],
-                radius: r1,
-            },
-            Sphere {
-                centre: [d, 0.0, 0.0],
-                radius: r2,
-            },
-        ],
-        7970.0,
-    )
-    .unwrap();
+    let t = two_member_clump(r1, r2, d);
     for k in 0..40 {
         let x = [
             2e-4 + 4e-4 * (k % 4) as f64,
@@ -1420,24 +1406,10 @@ fn checkpoint_in_a_relaxation_window_continues_bit_identically() {
 /// plain spheres far from it keep theirs.
 #[test]
 fn clump_members_are_one_conductor() {
-    use dem::powder::clump::{ClumpTemplate, Sphere};
     use dem::rigid::quat::Quat;
     let (mut b, p, _) = builder(193e6, 0.0);
     let (r1, r2, d) = (R, 0.5 * R, 1.2 * R);
-    let t = ClumpTemplate::new(
-        &[
-            Sphere {
-                centre: [0.0; 3],
-                radius: r1,
-            },
-            Sphere {
-                centre: [d, 0.0, 0.0],
-                radius: r2,
-            },
-        ],
-        7970.0,
-    )
-    .unwrap();
+    let t = two_member_clump(r1, r2, d);
     b.clump_with(
         p,
         [5e-4, 5e-4, 5e-4],
@@ -1473,4 +1445,24 @@ fn clump_members_are_one_conductor() {
         assert!((q[0] / 7e-15 - r1 / (r1 + r2)).abs() < 1e-12);
         assert_eq!(w.spheres.charge[lone], 2e-15);
     }
+}
+
+/// A clump template of two members, radii `r1` at the origin and `r2` at distance `d` along x
+/// (overlapping when d < r1 + r2: a connected body), steel density.
+fn two_member_clump(r1: f64, r2: f64, d: f64) -> dem::powder::clump::ClumpTemplate {
+    use dem::powder::clump::{ClumpTemplate, Sphere};
+    ClumpTemplate::new(
+        &[
+            Sphere {
+                centre: [0.0; 3],
+                radius: r1,
+            },
+            Sphere {
+                centre: [d, 0.0, 0.0],
+                radius: r2,
+            },
+        ],
+        7970.0,
+    )
+    .unwrap()
 }

@@ -505,6 +505,49 @@ pub fn relax_network(
     relax_network_from(q, capacitance, net, dt, scratch, tolerance, None)
 }
 
+/// The checks a [`Network`] solve makes before it starts: `n` charges and as many
+/// capacitances, a finite step ≥ 0, the network's arrays of matching lengths.
+fn check_network_shape(
+    n: usize,
+    capacitance: &[f64],
+    net: &Network,
+    dt: f64,
+) -> Result<(), RelaxError> {
+    if capacitance.len() != n {
+        return Err(RelaxError::Length {
+            charges: n,
+            capacitances: capacitance.len(),
+        });
+    }
+    if !(dt.is_finite() && dt >= 0.0) {
+        return Err(RelaxError::TimeStep(dt));
+    }
+    let ne = net.ei.len();
+    if net.ej.len() != ne || net.eg.len() != ne || net.sg.len() != net.si.len() {
+        return Err(RelaxError::Index { edge: ne });
+    }
+    Ok(())
+}
+
+/// Conductor `k` of a network of `n` bodies: an edge i–j (`j` given) or a sink at i, of
+/// conductance `g`: indices in range, no edge from a body to itself, g finite and ≥ 0.
+#[inline]
+fn check_conductor(
+    k: usize,
+    i: usize,
+    j: Option<usize>,
+    g: f64,
+    n: usize,
+) -> Result<(), RelaxError> {
+    if i >= n || j.is_some_and(|j| j >= n || j == i) {
+        return Err(RelaxError::Index { edge: k });
+    }
+    if !(g.is_finite() && g >= 0.0) {
+        return Err(RelaxError::Conductance { edge: k, value: g });
+    }
+    Ok(())
+}
+
 /// [`relax_network`] started from the potentials V⁰ = q/C + δ instead of q/C, with the
 /// correction δ (V) of a previous solve in `correction`; on return `correction` holds this
 /// solve's δ = V⁺ − q/C (q the charges passed in), to start the next one. The same system,
@@ -546,19 +589,8 @@ fn relax_network_from(
     mut correction: Option<&mut Vec<f64>>,
 ) -> Result<RelaxReport, RelaxError> {
     let n = q.len();
-    if capacitance.len() != n {
-        return Err(RelaxError::Length {
-            charges: n,
-            capacitances: capacitance.len(),
-        });
-    }
-    if !(dt.is_finite() && dt >= 0.0) {
-        return Err(RelaxError::TimeStep(dt));
-    }
+    check_network_shape(n, capacitance, net, dt)?;
     let ne = net.ei.len();
-    if net.ej.len() != ne || net.eg.len() != ne || net.sg.len() != net.si.len() {
-        return Err(RelaxError::Index { edge: ne });
-    }
     let s = scratch;
     for buf in [
         &mut s.v,
@@ -580,26 +612,13 @@ fn relax_network_from(
     }
     for k in 0..ne {
         let (i, j, g) = (net.ei[k] as usize, net.ej[k] as usize, net.eg[k]);
-        if i >= n || j >= n || i == j {
-            return Err(RelaxError::Index { edge: k });
-        }
-        if !(g.is_finite() && g >= 0.0) {
-            return Err(RelaxError::Conductance { edge: k, value: g });
-        }
+        check_conductor(k, i, Some(j), g, n)?;
         s.diag[i] += dt * g;
         s.diag[j] += dt * g;
     }
     for k in 0..net.si.len() {
         let (i, g) = (net.si[k] as usize, net.sg[k]);
-        if i >= n {
-            return Err(RelaxError::Index { edge: ne + k });
-        }
-        if !(g.is_finite() && g >= 0.0) {
-            return Err(RelaxError::Conductance {
-                edge: ne + k,
-                value: g,
-            });
-        }
+        check_conductor(ne + k, i, None, g, n)?;
         s.diag[i] += dt * g;
     }
     let qnorm = norm(q);
@@ -823,19 +842,8 @@ pub fn relax_pairwise(
     scratch: &mut RelaxScratch,
 ) -> Result<RelaxReport, RelaxError> {
     let n = q.len();
-    if capacitance.len() != n {
-        return Err(RelaxError::Length {
-            charges: n,
-            capacitances: capacitance.len(),
-        });
-    }
-    if !(dt.is_finite() && dt >= 0.0) {
-        return Err(RelaxError::TimeStep(dt));
-    }
+    check_network_shape(n, capacitance, net, dt)?;
     let ne = net.ei.len();
-    if net.ej.len() != ne || net.eg.len() != ne || net.sg.len() != net.si.len() {
-        return Err(RelaxError::Index { edge: ne });
-    }
     let s = scratch;
     s.diag.clear();
     for (index, &c) in capacitance.iter().enumerate() {
@@ -847,12 +855,7 @@ pub fn relax_pairwise(
     let mut edges = Vec::with_capacity(ne);
     for k in 0..ne {
         let (i, j, g) = (net.ei[k] as usize, net.ej[k] as usize, net.eg[k]);
-        if i >= n || j >= n || i == j {
-            return Err(RelaxError::Index { edge: k });
-        }
-        if !(g.is_finite() && g >= 0.0) {
-            return Err(RelaxError::Conductance { edge: k, value: g });
-        }
+        check_conductor(k, i, Some(j), g, n)?;
         edges.push(PairEdge {
             i: i as u32,
             j: j as u32,
@@ -862,15 +865,7 @@ pub fn relax_pairwise(
     let mut sinks = Vec::with_capacity(net.si.len());
     for k in 0..net.si.len() {
         let (i, g) = (net.si[k] as usize, net.sg[k]);
-        if i >= n {
-            return Err(RelaxError::Index { edge: ne + k });
-        }
-        if !(g.is_finite() && g >= 0.0) {
-            return Err(RelaxError::Conductance {
-                edge: ne + k,
-                value: g,
-            });
-        }
+        check_conductor(ne + k, i, None, g, n)?;
         sinks.push((i as u32, pairwise_sink_coefficient(capacitance[i], g, dt)));
     }
     s.sink_flow.clear();

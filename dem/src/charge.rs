@@ -66,7 +66,8 @@
 //! **Breakdown**: after relaxation every charge is clamped to ±4π R² ε0 E_b (air breakdown);
 //! the excess is counted in [`ChargeStage::to_gas_c`].
 //!
-//! Per-contact state ([`ContactCharge`]: first-touch speed, largest area, time in contact) is
+//! Per-contact state ([`ContactCharge`], 24 bytes: largest area, end of the impact phase,
+//! impact area; with an in-contact flag and, for `relax_every` > 1, the ∫G dt beside it) is
 //! kept beside the neighbour list, re-keyed by particle ids when the list is rebuilt;
 //! per-particle history (net charge gained by contact charging, contacts begun) appears in the
 //! VTK frames as `charge_transferred_C` and `charge_contacts`.

@@ -1111,18 +1111,7 @@ mod tests {
         let c = vec![self_capacitance(R); 3];
         let g = 1.0 / 5.7e7;
         // chain 0-1-2, body 2 touches the plate
-        let edges = [
-            Conductor {
-                i: 0,
-                j: 1,
-                conductance_s: g,
-            },
-            Conductor {
-                i: 1,
-                j: 2,
-                conductance_s: g,
-            },
-        ];
+        let edges = chain3(g);
         let sinks = [Sink {
             i: 2,
             conductance_s: 2.0 * g,
@@ -1414,6 +1403,22 @@ mod tests {
             .collect()
     }
 
+    /// The chain 0–1–2 of two equal conductances `g` (S).
+    fn chain3(g: f64) -> [Conductor; 2] {
+        [
+            Conductor {
+                i: 0,
+                j: 1,
+                conductance_s: g,
+            },
+            Conductor {
+                i: 1,
+                j: 2,
+                conductance_s: g,
+            },
+        ]
+    }
+
     fn network_of(edges: &[Conductor], sinks: &[Sink]) -> Network {
         let mut net = Network::default();
         for e in edges {
@@ -1492,18 +1497,7 @@ mod tests {
         assert!((rep.to_ground_c - 1e-14 * (1.0 - (-0.3f64).exp())).abs() < 1e-28);
         // chain 0-1-2, body 2 on the plate, steps of 1000 τ: no overshoot, all drained
         let net = network_of(
-            &[
-                Conductor {
-                    i: 0,
-                    j: 1,
-                    conductance_s: g,
-                },
-                Conductor {
-                    i: 1,
-                    j: 2,
-                    conductance_s: g,
-                },
-            ],
+            &chain3(g),
             &[Sink {
                 i: 2,
                 conductance_s: 2.0 * g,

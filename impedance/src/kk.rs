@@ -1,11 +1,23 @@
 //! Lin-KK validation (Schönleber, Klotz & Ivers-Tiffée, Electrochim. Acta 131, 20 (2014),
 //! doi:10.1016/j.electacta.2014.01.034), in the variant impedance.py uses by default.
 //!
-//! Model: Ẑ = R₀ + Σₖ Rₖ/(1 + jωτₖ) + jωL (+ 1/(jωC) when asked), M elements with fixed
+//! Model: Ẑ = R₀ + Σₖ Rₖ/(1 + jωτₖ) (+ jωL) (+ 1/(jωC)), M elements with fixed
 //! τ₁ = 1/(2πf_max) … τ_M = 1/(2πf_min), log-spaced. R₀ and Rₖ are fitted by linear least
-//! squares to Z'/|Z| (columns divided by |Z|); L (and 1/C) then to the remaining Z''/|Z|.
+//! squares to Z'/|Z| (columns divided by |Z|); L and 1/C then to the remaining Z''/|Z|.
 //! M grows from 1 until μ = 1 − Σ_{Rₖ<0}|Rₖ| / Σ_{Rₖ≥0}|Rₖ| ≤ c (default c = 0.85), at most
 //! 50. Residuals are (Z − Ẑ)/|Z| per point, real and imaginary apart.
+//!
+//! Representation: the series capacitance C (for spectra without a low-frequency intercept, e.g.
+//! a blocking electrode or a 45° diffusion tail) and the series inductance L (for an inductive
+//! high-frequency end) are chosen by the data unless the caller fixes them. Every combination is
+//! tested with its own element number, and the pseudo-BIC of the verdict fit,
+//! 2N·ln(χ²/2N) + k·ln(2N) with χ² the sum of squared relative residuals and k the number of
+//! linear unknowns, decides: the simplest representation wins unless another one is lower by
+//! more than [`REPRESENTATION_THRESHOLD`] (strong evidence). This is our variant of the automatic
+//! representation choice of Yrjänä & Bobacka, Electrochim. Acta 504, 144951 (2024),
+//! doi:10.1016/j.electacta.2024.144951, where the number of RC elements, the time-constant range
+//! and the representation are decided together. Drift is not an element of either kind: a
+//! drifting spectrum stays invalid whichever representation is taken.
 //!
 //! Verdict: the spectrum is called KK-valid when the RMS of all residuals is at most
 //! `rms_tol` (default 1 %) and none exceeds `max_tol` (default 5 %). A linear,
@@ -24,8 +36,11 @@ pub struct KkOptions {
     /// Largest number of RC elements.
     pub max_m: usize,
     /// Add a series capacitance (for spectra without a low-frequency intercept); `None`
-    /// adds it when the phase at the lowest frequency is below −45°.
+    /// lets the data decide (see the module doc).
     pub add_cap: Option<bool>,
+    /// Add a series inductance (for an inductive high-frequency end); `None` lets the data
+    /// decide.
+    pub add_ind: Option<bool>,
     /// RMS level above which structured residuals make the data invalid.
     pub structure_floor: f64,
     /// RMS residual allowed for a valid verdict.
@@ -51,11 +66,48 @@ impl Default for KkOptions {
             c: 0.85,
             max_m: 50,
             add_cap: None,
+            add_ind: None,
             rms_tol: 0.01,
             max_tol: 0.05,
             structure_floor: 0.005,
             fit_type: KkFit::Real,
         }
+    }
+}
+
+/// Smallest decrease of the pseudo-BIC for which an extra series element is taken.
+pub const REPRESENTATION_THRESHOLD: f64 = 10.0;
+
+/// Fewest points the test accepts: with fewer, R₀, one RC element, L and C interpolate the
+/// data and the residuals carry no evidence.
+pub const MIN_POINTS: usize = 5;
+
+/// One representation tried by the automatic choice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KkRepresentation {
+    /// With a series capacitance.
+    pub series_capacitance: bool,
+    /// With a series inductance.
+    pub series_inductance: bool,
+    /// RMS of the relative residuals of its verdict fit.
+    pub rms_residual: f64,
+    /// Largest relative residual of its verdict fit.
+    pub max_abs_residual: f64,
+    /// Its pseudo-BIC.
+    pub bic: f64,
+}
+
+impl KkRepresentation {
+    /// The representation in words, e.g. `R0 + RC elements + series L`.
+    pub fn name(&self) -> String {
+        let mut v = vec!["R0 + RC elements"];
+        if self.series_inductance {
+            v.push("series L");
+        }
+        if self.series_capacitance {
+            v.push("series C");
+        }
+        v.join(" + ")
     }
 }
 
@@ -98,6 +150,14 @@ pub struct KkResult {
     pub valid: bool,
     /// The rule behind the verdict, in words.
     pub criterion: String,
+    /// Whether the model has a series capacitance.
+    pub series_capacitance: bool,
+    /// Whether the model has a series inductance.
+    pub series_inductance: bool,
+    /// Why this representation: chosen by the caller or by the data (with the figures).
+    pub representation_reason: String,
+    /// Every representation tried (one when the caller fixed both).
+    pub representations: Vec<KkRepresentation>,
 }
 
 /// Time constants of the test for M elements (impedance.py's distribution).
@@ -127,9 +187,9 @@ struct Solution {
     mu: f64,
 }
 
-fn solve(s: &Spectrum, ts: &[f64], add_cap: bool, fit_type: KkFit) -> Solution {
+fn solve(s: &Spectrum, ts: &[f64], add_cap: bool, add_ind: bool, fit_type: KkFit) -> Solution {
     if fit_type == KkFit::Complex {
-        return solve_complex(s, ts, add_cap);
+        return solve_complex(s, ts, add_cap, add_ind);
     }
     let n = s.len();
     let m = ts.len();
@@ -147,8 +207,8 @@ fn solve(s: &Spectrum, ts: &[f64], add_cap: bool, fit_type: KkFit) -> Solution {
         b[i] = s.z[i].re / absz[i];
     }
     let x = linalg::lstsq(&a, n, cols, &b);
-    // imaginary part of the RC sum, then L (and 1/C) from the remainder
-    let ncol = if add_cap { 2 } else { 1 };
+    // imaginary part of the RC sum, then 1/C and L from the remainder
+    let ncol = usize::from(add_cap) + usize::from(add_ind);
     let mut ai = vec![0.0; n * ncol];
     let mut bi = vec![0.0; n];
     for i in 0..n {
@@ -159,14 +219,19 @@ fn solve(s: &Spectrum, ts: &[f64], add_cap: bool, fit_type: KkFit) -> Solution {
         }
         bi[i] = (s.z[i].im - im) / absz[i];
         if add_cap {
-            ai[i * 2] = -1.0 / (w[i] * absz[i]);
-            ai[i * 2 + 1] = w[i] / absz[i];
-        } else {
-            ai[i] = w[i] / absz[i];
+            ai[i * ncol] = -1.0 / (w[i] * absz[i]);
+        }
+        if add_ind {
+            ai[i * ncol + ncol - 1] = w[i] / absz[i];
         }
     }
-    let c = linalg::lstsq(&ai, n, ncol, &bi);
-    let (inv_c, l) = if add_cap { (c[0], c[1]) } else { (0.0, c[0]) };
+    let c = if ncol > 0 {
+        linalg::lstsq(&ai, n, ncol, &bi)
+    } else {
+        vec![]
+    };
+    let inv_c = if add_cap { c[0] } else { 0.0 };
+    let l = if add_ind { c[ncol - 1] } else { 0.0 };
     let rk = x[1..].to_vec();
     Solution {
         r0: x[0],
@@ -183,11 +248,12 @@ fn mu_of(rk: &[f64]) -> f64 {
     1.0 - neg / pos
 }
 
-fn solve_complex(s: &Spectrum, ts: &[f64], add_cap: bool) -> Solution {
+fn solve_complex(s: &Spectrum, ts: &[f64], add_cap: bool, add_ind: bool) -> Solution {
     let n = s.len();
     let m = ts.len();
     let w = s.omega();
-    let cols = m + 2 + usize::from(add_cap);
+    let ci = m + 1 + usize::from(add_ind);
+    let cols = ci + usize::from(add_cap);
     let mut a = vec![0.0; 2 * n * cols];
     let mut b = vec![0.0; 2 * n];
     for i in 0..n {
@@ -199,9 +265,11 @@ fn solve_complex(s: &Spectrum, ts: &[f64], add_cap: bool) -> Solution {
             a[re + k + 1] = 1.0 / (1.0 + x * x) / az;
             a[im + k + 1] = -x / (1.0 + x * x) / az;
         }
-        a[im + m + 1] = w[i] / az;
+        if add_ind {
+            a[im + m + 1] = w[i] / az;
+        }
         if add_cap {
-            a[im + m + 2] = -1.0 / (w[i] * az);
+            a[im + ci] = -1.0 / (w[i] * az);
         }
         b[2 * i] = s.z[i].re / az;
         b[2 * i + 1] = s.z[i].im / az;
@@ -212,8 +280,8 @@ fn solve_complex(s: &Spectrum, ts: &[f64], add_cap: bool) -> Solution {
         r0: x[0],
         mu: mu_of(&rk),
         rk,
-        l: x[m + 1],
-        inv_c: if add_cap { x[m + 2] } else { 0.0 },
+        l: if add_ind { x[m + 1] } else { 0.0 },
+        inv_c: if add_cap { x[ci] } else { 0.0 },
     }
 }
 
@@ -228,26 +296,106 @@ fn model(ts: &[f64], sol: &Solution, omega: f64) -> C64 {
     z
 }
 
-/// Runs the test.
+/// Runs the test, with the representation chosen by the data where `opts` leaves it open.
 pub fn lin_kk(s: &Spectrum, opts: &KkOptions) -> KkResult {
+    let caps: &[bool] = match opts.add_cap {
+        Some(true) => &[true],
+        Some(false) => &[false],
+        None => &[false, true],
+    };
+    let inds: &[bool] = match opts.add_ind {
+        Some(true) => &[true],
+        Some(false) => &[false],
+        None => &[false, true],
+    };
+    // simplest first: fewer extra elements, then L before C
+    let mut tried: Vec<KkResult> = Vec::new();
+    for extras in 0..=2 {
+        for &ind in inds {
+            for &cap in caps {
+                if usize::from(cap) + usize::from(ind) == extras {
+                    tried.push(lin_kk_with(s, opts, cap, ind));
+                }
+            }
+        }
+    }
+    let reps: Vec<KkRepresentation> = tried
+        .iter()
+        .map(|r| KkRepresentation {
+            series_capacitance: r.series_capacitance,
+            series_inductance: r.series_inductance,
+            rms_residual: r.rms_residual,
+            max_abs_residual: r.max_abs_residual,
+            bic: pseudo_bic(r),
+        })
+        .collect();
+    let best = reps.iter().map(|r| r.bic).fold(f64::INFINITY, f64::min);
+    // the simplest one within the threshold of the best
+    let pick = reps
+        .iter()
+        .position(|r| r.bic <= best + REPRESENTATION_THRESHOLD)
+        .unwrap_or(0);
+    let mut out = tried.swap_remove(pick);
+    let chosen = &reps[pick];
+    out.representation_reason = if reps.len() == 1 {
+        format!("{}: as asked", chosen.name())
+    } else {
+        let others: Vec<String> = reps
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != pick)
+            .map(|(_, r)| format!("{} {:.1}", r.name(), r.bic))
+            .collect();
+        format!(
+            "{}: chosen by the data, pseudo-BIC {:.1} (others: {}); an extra series element is \
+             taken only when it lowers the pseudo-BIC by more than {}",
+            chosen.name(),
+            chosen.bic,
+            others.join(", "),
+            REPRESENTATION_THRESHOLD
+        )
+    };
+    out.representations = reps;
+    out
+}
+
+/// 2N·ln(χ²/2N) + k·ln(2N) of a verdict fit (χ² of the relative residuals).
+fn pseudo_bic(r: &KkResult) -> f64 {
+    let n = (2 * r.freq.len()) as f64;
+    let chi2: f64 = r
+        .res_re
+        .iter()
+        .chain(&r.res_im)
+        .map(|x| x * x)
+        .sum::<f64>()
+        .max(1e-300);
+    let k = r.m_verdict + 1 + usize::from(r.series_capacitance) + usize::from(r.series_inductance);
+    n * (chi2 / n).ln() + k as f64 * n.ln()
+}
+
+/// The test with a fixed representation.
+fn lin_kk_with(s: &Spectrum, opts: &KkOptions, add_cap: bool, add_ind: bool) -> KkResult {
     let fmin = s.freq.iter().copied().fold(f64::INFINITY, f64::min);
     let fmax = s.freq.iter().copied().fold(0.0f64, f64::max);
-    let lo = s.freq.iter().position(|&f| f == fmin).unwrap_or(0);
-    let add_cap = opts
-        .add_cap
-        .unwrap_or(-s.z[lo].arg() > std::f64::consts::FRAC_PI_4);
     let decades = (fmax / fmin).log10().ceil().max(1.0) as usize;
     let max_m = opts.max_m.max(1);
     let mut m = decades.min(max_m) - 1;
     let mut mu = 1.0;
     while mu > opts.c && m < max_m {
         m += 1;
-        mu = solve(s, &time_constants(&s.freq, m), add_cap, opts.fit_type).mu;
+        mu = solve(
+            s,
+            &time_constants(&s.freq, m),
+            add_cap,
+            add_ind,
+            opts.fit_type,
+        )
+        .mu;
     }
     // the verdict fit: complex, with enough elements not to underfit
     let m_verdict = m.max(s.len() / 3).max(1);
     let ts = time_constants(&s.freq, m_verdict);
-    let sol = solve(s, &ts, add_cap, KkFit::Complex);
+    let sol = solve(s, &ts, add_cap, add_ind, KkFit::Complex);
     let w = s.omega();
     let z_fit: Vec<C64> = w.iter().map(|&om| model(&ts, &sol, om)).collect();
     let mut res_re = Vec::with_capacity(s.len());
@@ -262,8 +410,16 @@ pub fn lin_kk(s: &Spectrum, opts: &KkOptions) -> KkResult {
     let rms_residual = (all.map(|r| r * r).sum::<f64>() / (2 * s.len()) as f64).sqrt();
     let structure = lag1_z(&s.freq, &res_re, &res_im);
     let structured = rms_residual > opts.structure_floor && structure > 3.0;
-    let valid = rms_residual <= opts.rms_tol && max_abs_residual <= opts.max_tol && !structured;
-    let criterion = format!(
+    let enough = s.len() >= MIN_POINTS;
+    let valid =
+        enough && rms_residual <= opts.rms_tol && max_abs_residual <= opts.max_tol && !structured;
+    let criterion = if !enough {
+        format!(
+            "{} points are too few for the test (at least {MIN_POINTS}): no verdict",
+            s.len()
+        )
+    } else {
+        format!(
         "valid when RMS residual <= {:.2} %, max |residual| <= {:.1} % and no structured residual above {:.2} % \
          (lag-1 autocorrelation z <= 3): RMS {:.3} %, max {:.3} %, z = {:.2}",
         100.0 * opts.rms_tol,
@@ -272,7 +428,8 @@ pub fn lin_kk(s: &Spectrum, opts: &KkOptions) -> KkResult {
         100.0 * rms_residual,
         100.0 * max_abs_residual,
         structure
-    );
+    )
+    };
     KkResult {
         m,
         mu,
@@ -296,6 +453,10 @@ pub fn lin_kk(s: &Spectrum, opts: &KkOptions) -> KkResult {
         structure_z: structure,
         valid,
         criterion,
+        series_capacitance: add_cap,
+        series_inductance: add_ind,
+        representation_reason: String::new(),
+        representations: Vec::new(),
     }
 }
 

@@ -3,7 +3,8 @@
 //!
 //! The pipeline is `read` → [`Spectrum`] → [`circuit::Circuit`] → [`fit::fit`] →
 //! [`derived`] quantities (τ, apex frequency, the oxide film's R and C) → [`kk`] validation →
-//! [`diagnose`] (residual → missing effect → extended circuit) → [`plot`].
+//! [`diagnose`] (residual → missing effect → extended circuit) → [`plot`]; [`drt`] gives the
+//! distribution of relaxation times.
 //!
 //! Conventions: SI units inside (Hz, Ω, F, H, s); `Z = Z' + jZ''` with `Z'' < 0` for a
 //! capacitive response; ω = 2πf. Circuit strings and parameter names follow impedance.py
@@ -12,6 +13,7 @@
 pub mod circuit;
 pub mod derived;
 pub mod diagnose;
+pub mod drt;
 pub mod fit;
 pub mod kk;
 mod linalg;

@@ -270,3 +270,74 @@ where
     }
     Ok(())
 }
+
+/// Draws a distribution of relaxation times γ(τ) (Ω) against τ (s, log axis) to `path`, with
+/// a vertical line at each peak's τ.
+pub fn drt_figure(
+    path: &Path,
+    title: &str,
+    tau: &[f64],
+    gamma: &[f64],
+    peaks: &[f64],
+) -> Result<(), String> {
+    figure::init();
+    let format = figure::Format::from_path(path)?;
+    let size = (1000, 700);
+    let res = match format {
+        figure::Format::Svg => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            draw_drt(&root, title, tau, gamma, peaks)
+                .and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+        figure::Format::Png => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw_drt(&root, title, tau, gamma, peaks)
+                .and_then(|_| root.present().map_err(|e| e.to_string()))
+        }
+    };
+    res.map_err(|e| format!("{}: cannot draw the figure: {e}", path.display()))
+}
+
+fn draw_drt<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    tau: &[f64],
+    gamma: &[f64],
+    peaks: &[f64],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (t0, t1) = range(tau.iter().copied());
+    let (_, g1) = range(gamma.iter().copied());
+    let g1 = if g1 > 0.0 { g1 * 1.1 } else { 1.0 };
+    let mut ch = ChartBuilder::on(root)
+        .margin(15)
+        .caption(title, ("sans-serif", 22))
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d((t0..t1).log_scale(), 0.0..g1)
+        .map_err(e)?;
+    ch.configure_mesh()
+        .x_desc("tau (s)")
+        .y_desc("gamma (Ohm per unit ln tau)")
+        .x_label_formatter(&|v| sci(*v))
+        .y_label_formatter(&|v| sci(*v))
+        .draw()
+        .map_err(e)?;
+    ch.draw_series(LineSeries::new(
+        tau.iter().copied().zip(gamma.iter().copied()),
+        figure::colour(0).stroke_width(2),
+    ))
+    .map_err(e)?;
+    for &p in peaks {
+        ch.draw_series(LineSeries::new(
+            [(p, 0.0), (p, g1)],
+            figure::colour(1).stroke_width(1),
+        ))
+        .map_err(e)?;
+    }
+    Ok(())
+}

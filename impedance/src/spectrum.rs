@@ -112,6 +112,42 @@ impl Spectrum {
     }
 }
 
+/// Largest |Z| accepted (Ω): far above any measurable impedance (TΩ), low enough that sums of
+/// squares of Z stay finite.
+pub const MAX_ABS_Z_OHM: f64 = 1e20;
+/// Smallest |Z| accepted (Ω): far below any measurable impedance (µΩ).
+pub const MIN_ABS_Z_OHM: f64 = 1e-15;
+
+impl Spectrum {
+    /// Checks that every impedance is physical for fitting and testing: none zero, none
+    /// below [`MIN_ABS_Z_OHM`] or above [`MAX_ABS_Z_OHM`] (where squares and products of Z
+    /// overflow). The error names the 1-based point and its frequency.
+    pub fn check_physical(&self) -> Result<(), String> {
+        if !self.z.is_empty() && self.z.iter().all(|z| z.re == 0.0 && z.im == 0.0) {
+            return Err("zero impedance at every point: not a measured spectrum".into());
+        }
+        for (i, (f, z)) in self.freq.iter().zip(&self.z).enumerate() {
+            let m = z.norm();
+            if m == 0.0 {
+                return Err(format!("point {} (f = {f} Hz): zero impedance", i + 1));
+            }
+            if !m.is_finite() || m > MAX_ABS_Z_OHM {
+                return Err(format!(
+                    "point {} (f = {f} Hz): |Z| = {m:.3e} Ohm is non-physical (above {MAX_ABS_Z_OHM:e} Ohm: scale overflow)",
+                    i + 1
+                ));
+            }
+            if m < MIN_ABS_Z_OHM {
+                return Err(format!(
+                    "point {} (f = {f} Hz): |Z| = {m:.3e} Ohm is non-physical (below {MIN_ABS_Z_OHM:e} Ohm)",
+                    i + 1
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Index of the first frequency that repeats an earlier one (exact or within 1e-12 relative).
 pub(crate) fn first_duplicate(freq: &[f64]) -> Option<usize> {
     let mut idx: Vec<usize> = (0..freq.len()).collect();
@@ -142,6 +178,30 @@ mod tests {
         let e = Spectrum::new(vec![1.0, f64::NAN, 3.0], z, "a").unwrap_err();
         assert!(e.contains("NaN"), "{e}");
         assert!(Spectrum::new(vec![], vec![], "a").is_err());
+    }
+
+    #[test]
+    fn refuses_zero_and_overflowing_impedance() {
+        let f = vec![1.0, 2.0, 3.0];
+        let zero = Spectrum::new(f.clone(), vec![C64::new(0.0, 0.0); 3], "a").unwrap();
+        assert!(zero
+            .check_physical()
+            .unwrap_err()
+            .contains("zero impedance"));
+        let huge = Spectrum::new(f.clone(), vec![C64::new(1e300, -1e300); 3], "a").unwrap();
+        let e = huge.check_physical().unwrap_err();
+        assert!(e.contains("point 1") && e.contains("overflow"), "{e}");
+        let mut z = vec![C64::new(1e-6, -1e-6); 3];
+        assert!(Spectrum::new(f.clone(), z.clone(), "a")
+            .unwrap()
+            .check_physical()
+            .is_ok());
+        z[1] = C64::new(0.0, 0.0);
+        let e = Spectrum::new(f, z, "a")
+            .unwrap()
+            .check_physical()
+            .unwrap_err();
+        assert!(e.contains("point 2") && e.contains("zero"), "{e}");
     }
 
     #[test]

@@ -9,20 +9,22 @@ use impedance::derived::derive;
 use impedance::diagnose::{diagnose, oxide, Criterion, DiagnoseOptions, Diagnosis};
 
 use super::fit::{
-    check_plot, circuit, derived_json, num, parameters_json, write_stdout, Selection,
+    check_plot, circuit, derived_json, expand, num, parameters_json, write_stdout, Selection,
 };
-use super::{CliError, CliResult};
+use super::{batch, CliError, CliResult};
 
 /// Find the effect the declared circuit lacks, add it, and report the error before and after.
 #[derive(clap::Args, Debug)]
 #[command(
     after_help = "Examples:\n  tribospread diagnose EISGALV_EISTest3.DTA\n  \
 tribospread diagnose powder.csv --circuit 'R0-p(R1,C1)' --criterion aic --json\n  \
-tribospread diagnose pellet.mpt --plot diagnosis.png"
+tribospread diagnose pellet.mpt --plot diagnosis.png\n  \
+tribospread diagnose spectra/ --summary diagnosis.md   # folder in parallel; also diagnosis.csv"
 )]
 pub struct Args {
-    /// Spectrum file.
-    pub file: PathBuf,
+    /// Spectrum files or folders (a folder: every spectrum in it, in parallel).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
     /// Declared (base) circuit.
     #[arg(long, default_value = "R0-p(R1,C1)")]
     pub circuit: String,
@@ -37,6 +39,8 @@ pub struct Args {
     /// Figure of the data, the declared and the final fit with residuals (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub summary: batch::SummaryArgs,
 }
 
 /// The JSON object of a diagnosis.
@@ -52,6 +56,10 @@ pub(crate) fn diagnosis_json(file: &str, d: &Diagnosis) -> Value {
             o.insert("rel_rmse_before".into(), num(s.rel_rmse_before));
             o.insert("rel_rmse_after".into(), num(s.rel_rmse_after));
             o.insert("delta_criterion".into(), num(s.delta_criterion));
+            o.insert(
+                "evidence".into(),
+                s.evidence.as_ref().map_or(Value::Null, |e| json!(e)),
+            );
             o.insert(
                 "parameters".into(),
                 s.fit
@@ -75,7 +83,12 @@ pub(crate) fn diagnosis_json(file: &str, d: &Diagnosis) -> Value {
     json!({
         "file": file,
         "base": {"circuit": d.base.circuit.to_string(), "rel_rmse": num(d.base.rel_rmse), "bic": num(d.base.bic), "aic": num(d.base.aic)},
-        "kk": {"valid": d.kk.valid, "mu": num(d.kk.mu), "M": d.kk.m},
+        "kk": {"valid": d.kk.valid, "mu": num(d.kk.mu), "M": d.kk.m,
+               "rms_residual": num(d.kk.rms_residual), "max_abs_residual": num(d.kk.max_abs_residual),
+               "representation": super::validate::representation_json(&d.kk)},
+        "drt": d.drt.as_ref().map_or(Value::Null, |r| json!({
+            "lambda": num(r.lambda), "lambda_method": r.lambda_method, "R_inf_ohm": num(r.r_inf_ohm),
+            "L_H": num(r.l_h), "rel_rmse": num(r.rel_rmse), "peaks": super::drt::peaks_json(r)})),
         "residuals": {"runs_z_re": num(d.base_residuals.runs_z_re), "runs_z_im": num(d.base_residuals.runs_z_im),
                       "structured": d.base_residuals.structured, "band_Hz": [num(d.base_residuals.band_hz.0), num(d.base_residuals.band_hz.1)]},
         "steps": steps,
@@ -114,11 +127,30 @@ fn text(file: &str, d: &Diagnosis) -> String {
         r.band_hz.1
     ));
     t.push_str(&format!(
-        "Lin-KK: M = {}, mu = {:.3}: {}\n",
+        "Lin-KK: M = {}, mu = {:.3}, {}: {}\n",
         d.kk.m,
         d.kk.mu,
+        d.kk.representations
+            .iter()
+            .find(|r| r.series_capacitance == d.kk.series_capacitance
+                && r.series_inductance == d.kk.series_inductance)
+            .map_or(String::new(), |r| r.name()),
         if d.kk.valid { "valid" } else { "NOT valid" }
     ));
+    if let Some(r) = &d.drt {
+        t.push_str(&format!(
+            "DRT (lambda {:.2e} by GCV): {} peak(s):",
+            r.lambda,
+            r.peaks.len()
+        ));
+        for p in &r.peaks {
+            t.push_str(&format!(
+                " tau {:.3e} s R {:.4e} Ohm;",
+                p.tau_s, p.resistance_ohm
+            ));
+        }
+        t.push('\n');
+    }
     if d.steps.is_empty() {
         t.push_str("nothing is missing: no candidate improves the criterion enough\n");
     }
@@ -135,6 +167,9 @@ fn text(file: &str, d: &Diagnosis) -> String {
             d.criterion.name().to_uppercase(),
             s.delta_criterion
         ));
+        if let Some(e) = &s.evidence {
+            t.push_str(&format!("  {e}\n"));
+        }
         let now = s.fit.as_ref().and_then(oxide);
         if let (Some(a), Some(b)) = (prev, now) {
             t.push_str(&format!(
@@ -187,45 +222,95 @@ pub fn run(a: Args) -> CliResult {
     };
     a.select.check()?;
     check_plot(a.plot.as_deref())?;
-    let spectra = a.select.load(&a.file)?;
-    let n = spectra.len();
-    let mut out = String::new();
-    for (k, s) in spectra.iter().enumerate() {
-        let opts = DiagnoseOptions {
-            criterion,
-            ..Default::default()
-        };
-        let d =
-            diagnose(s, &base, &opts).map_err(|e| CliError::input(format!("{}: {e}", s.label)))?;
-        if a.json {
-            out.push_str(&diagnosis_json(&s.label, &d).to_string());
-            out.push('\n');
-        } else {
-            out.push_str(&text(&s.label, &d));
-            out.push('\n');
-        }
-        if let Some(p) = &a.plot {
-            let path = super::fit::nth_plot(p, k, n);
-            let title = format!(
-                "{}: declared {} vs final {}",
-                s.label, d.base.circuit, d.final_fit.circuit
-            );
-            let l1 = format!("declared {}", d.base.circuit);
-            let l2 = format!("final {}", d.final_fit.circuit);
-            let models = [
-                impedance::plot::Model {
-                    label: &l1,
-                    z: &d.base.z_fit,
-                },
-                impedance::plot::Model {
-                    label: &l2,
-                    z: &d.final_fit.z_fit,
-                },
-            ];
-            impedance::plot::spectrum_figure(&path, &title, &d.base.freq, &d.base.z, &models)
-                .map_err(CliError::input)?;
+    a.summary.check()?;
+    let opts = DiagnoseOptions {
+        criterion,
+        ..Default::default()
+    };
+    let files = expand(&a.files)?;
+    let results = batch::each(&files, batch::show_progress(a.json), |p| {
+        let spectra = super::validate::load_for_kk(&a.select, p)?;
+        spectra
+            .into_iter()
+            .map(|s| {
+                let d = diagnose(&s, &base, &opts)
+                    .map_err(|e| CliError::input(format!("{}: {e}", s.label)))?;
+                Ok((s.label.clone(), d))
+            })
+            .collect::<Result<Vec<_>, CliError>>()
+    });
+    if files.len() == 1 {
+        if let Some(Err(e)) = results.first() {
+            return Err(e.clone());
         }
     }
+    let failed = batch::report_errors(&results);
+    let n: usize = results.iter().flatten().map(|v| v.len()).sum();
+    let mut out = String::new();
+    let mut jsonl = String::new();
+    let mut rows = Vec::new();
+    let mut k = 0;
+    for (file, res) in files.iter().zip(&results) {
+        let list = match res {
+            Ok(l) => l,
+            Err(e) => {
+                rows.push(batch::Row::failed(file, e));
+                continue;
+            }
+        };
+        for (label, d) in list {
+            rows.push(
+                batch::Row {
+                    spectrum: label.clone(),
+                    kk_valid: Some(d.kk.valid),
+                    effects: d
+                        .steps
+                        .iter()
+                        .map(|s| s.effect.name().to_string())
+                        .collect(),
+                    ..Default::default()
+                }
+                .with_oxide(&d.final_fit),
+            );
+            let line = if a.json || a.summary.out.is_some() {
+                format!("{}\n", diagnosis_json(label, d))
+            } else {
+                String::new()
+            };
+            if a.json {
+                out.push_str(&line);
+            } else {
+                out.push_str(&text(label, d));
+                out.push('\n');
+                jsonl.push_str(&line);
+            }
+            if let Some(p) = &a.plot {
+                let path = super::fit::nth_plot(p, k, n);
+                let title = format!(
+                    "{}: declared {} vs final {}",
+                    label, d.base.circuit, d.final_fit.circuit
+                );
+                let l1 = format!("declared {}", d.base.circuit);
+                let l2 = format!("final {}", d.final_fit.circuit);
+                let models = [
+                    impedance::plot::Model {
+                        label: &l1,
+                        z: &d.base.z_fit,
+                    },
+                    impedance::plot::Model {
+                        label: &l2,
+                        z: &d.final_fit.z_fit,
+                    },
+                ];
+                impedance::plot::spectrum_figure(&path, &title, &d.base.freq, &d.base.z, &models)
+                    .map_err(CliError::input)?;
+            }
+            k += 1;
+        }
+    }
+    if a.summary.wanted() {
+        a.summary.write(&rows, if a.json { &out } else { &jsonl })?;
+    }
     write_stdout(&out)?;
-    Ok(0)
+    Ok(if failed > 0 { 2 } else { 0 })
 }

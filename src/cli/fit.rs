@@ -11,12 +11,13 @@ use impedance::derived::{derive, Derived, Film};
 use impedance::fit::{fit, FitOptions, FitResult, Weight};
 use impedance::{Circuit, Spectrum};
 
-use super::{CliError, CliResult};
+use super::{batch, CliError, CliResult};
 
 /// Fit an equivalent circuit to impedance spectra (no initial guess needed).
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  tribospread fit powder_ga.csv\n  \
 tribospread fit spectra/ --json > fits.jsonl\n  \
+tribospread fit spectra/ --summary summary.csv      # folder in parallel; also summary.md\n  \
 tribospread fit cell.DTA --circuit 'R0-p(R1,CPE1)' --weight proportional --plot fit.png\n  \
 tribospread fit ex1.mpt --cycle 2 --fmin 0.1 --fmax 1e4 --fix R0=2200 --initial R1=1e4")]
 pub struct Args {
@@ -49,6 +50,8 @@ pub struct Args {
     /// Figure of data and fit (.svg or .png); several spectra get -1, -2, ... suffixes.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub summary: batch::SummaryArgs,
 }
 
 /// Which part of a file is used: the cycle and the frequency band (`fit`, `validate` and
@@ -197,6 +200,8 @@ fn load(
                     path.display()
                 )))
             } else {
+                b.check_physical()
+                    .map_err(|e| CliError::input(format!("{}: {e}", b.label)))?;
                 Ok(b)
             }
         })
@@ -357,54 +362,94 @@ pub fn run(a: Args) -> CliResult {
             }
         }
     }
+    a.summary.check()?;
     let files = expand(&a.files)?;
-    let spectra: Vec<Spectrum> = files
-        .par_iter()
-        .map(|p| a.select.load(p))
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter()
-        .flatten()
-        .collect();
-    let results: Vec<(String, FitResult)> = spectra
-        .par_iter()
-        .map(|s| {
-            fit(s, &c, &opts)
-                .map(|r| (s.label.clone(), r))
-                .map_err(|e| CliError::input(format!("{}: {e}", s.label)))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut jsonl = String::new();
+    let want_kk = a.summary.wanted();
+    let results = batch::each(&files, batch::show_progress(a.json), |p| {
+        let spectra = a.select.load(p)?;
+        spectra
+            .par_iter()
+            .map(|s| {
+                let r =
+                    fit(s, &c, &opts).map_err(|e| CliError::input(format!("{}: {e}", s.label)))?;
+                let kk = want_kk.then(|| impedance::kk::lin_kk(s, &Default::default()).valid);
+                Ok((s.label.clone(), r, kk))
+            })
+            .collect::<Result<Vec<_>, CliError>>()
+    });
+    if files.len() == 1 {
+        if let Some(Err(e)) = results.first() {
+            return Err(e.clone());
+        }
+    }
+    let failed = batch::report_errors(&results);
     let mut out = String::new();
+    let mut rows = Vec::new();
     let mut all_converged = true;
-    let n = results.len();
-    for (k, (label, r)) in results.iter().enumerate() {
-        let d = derive(r, fm);
-        if !r.converged {
-            all_converged = false;
-            eprintln!("tribospread: {label}: the fit did not converge ({}); best result shown with converged=false", r.message);
-        }
-        if a.json {
-            out.push_str(&fit_json(label, r, &d).to_string());
-            out.push('\n');
-        } else {
-            out.push_str(&format!("== {label}\n{r}\n"));
-            for x in &d {
-                out.push_str(&format!(
-                    "  {:<24} {:>14.6e} ± {:.3e} {}\n",
-                    x.key, x.value, x.stderr, x.unit
-                ));
+    let n: usize = results.iter().flatten().map(|v| v.len()).sum();
+    let mut k = 0;
+    for (file, res) in files.iter().zip(&results) {
+        let list = match res {
+            Ok(l) => l,
+            Err(e) => {
+                rows.push(batch::Row::failed(file, e));
+                continue;
             }
-            out.push('\n');
+        };
+        for (label, r, kk) in list {
+            let d = derive(r, fm);
+            if !r.converged {
+                all_converged = false;
+                eprintln!("tribospread: {label}: the fit did not converge ({}); best result shown with converged=false", r.message);
+            }
+            rows.push(
+                batch::Row {
+                    spectrum: label.clone(),
+                    kk_valid: *kk,
+                    ..Default::default()
+                }
+                .with_oxide(r),
+            );
+            if a.json || a.summary.out.is_some() {
+                let line = fit_json(label, r, &d).to_string();
+                if a.json {
+                    out.push_str(&line);
+                    out.push('\n');
+                } else {
+                    jsonl.push_str(&line);
+                    jsonl.push('\n');
+                }
+            }
+            if !a.json {
+                out.push_str(&format!("== {label}\n{r}\n"));
+                for x in &d {
+                    out.push_str(&format!(
+                        "  {:<24} {:>14.6e} ± {:.3e} {}\n",
+                        x.key, x.value, x.stderr, x.unit
+                    ));
+                }
+                out.push('\n');
+            }
+            if let Some(p) = &a.plot {
+                let path = nth_plot(p, k, n);
+                let title = format!("{label}: {} ({} weights)", r.circuit, r.weight.name());
+                let model = impedance::plot::Model {
+                    label: "fit",
+                    z: &r.z_fit,
+                };
+                impedance::plot::spectrum_figure(&path, &title, &r.freq, &r.z, &[model])
+                    .map_err(CliError::input)?;
+            }
+            k += 1;
         }
-        if let Some(p) = &a.plot {
-            let path = nth_plot(p, k, n);
-            let title = format!("{label}: {} ({} weights)", r.circuit, r.weight.name());
-            let model = impedance::plot::Model {
-                label: "fit",
-                z: &r.z_fit,
-            };
-            impedance::plot::spectrum_figure(&path, &title, &r.freq, &r.z, &[model])
-                .map_err(CliError::input)?;
-        }
+    }
+    if a.summary.wanted() {
+        a.summary.write(&rows, if a.json { &out } else { &jsonl })?;
+    }
+    write_stdout(&out)?;
+    if failed > 0 {
+        return Ok(2);
     }
     write_stdout(&out)?;
     Ok(if all_converged { 0 } else { 1 })

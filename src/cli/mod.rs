@@ -2,11 +2,13 @@
 //! `run(args) -> CliResult` that validates input, calls the library crates and prints.
 //! Subcommands are declared once, here.
 
+mod batch;
 mod charge;
 mod cohesion;
 mod dem;
 mod demo;
 mod diagnose;
+mod drt;
 mod error;
 mod fit;
 mod loop_cmd;
@@ -47,6 +49,8 @@ enum Command {
     Validate(validate::Args),
     /// Find the effect the declared circuit lacks, add it, and report the error before and after.
     Diagnose(diagnose::Args),
+    /// Distribution of relaxation times (Tikhonov, non-negative, lambda by GCV) with peak intervals.
+    Drt(drt::Args),
     /// Derive per-contact charging parameters of the oxide film from an impedance fit or given values.
     Charge(charge::Args),
     /// Compare electrostatic with van der Waals cohesion per particle size for a powder.
@@ -75,6 +79,7 @@ pub fn try_main() -> CliResult {
         Command::Validate(a) => validate::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Diagnose(a) => diagnose::run(a),
+        Command::Drt(a) => drt::run(a),
         Command::Spread(a) => spread::run(a),
         Command::Cohesion(a) => cohesion::run(a),
         Command::Charge(a) => charge::run(a),

@@ -19,6 +19,11 @@
 //!    second arc is an R‖C unless its R‖Q is strongly better). Repeat from the accepted
 //!    model, at most 4 steps, and stop once the relative RMS error is below the accuracy
 //!    floor (0.2 % of |Z|, what a good potentiostat guarantees). Deterministic.
+//! 5. Evidence from the distribution of relaxation times ([`crate::drt`], computed once on
+//!    data that pass Lin-KK): its peaks are reported, and each `additional_arc` candidate
+//!    starts (warm) from the DRT peak farthest in ln τ from the arcs the circuit already has,
+//!    with that peak's R and τ; an accepted `additional_arc` step states how many DRT peaks
+//!    there are against the arcs of the circuit.
 
 pub mod residual;
 
@@ -121,6 +126,8 @@ pub struct DiagnoseOptions {
     /// rel. RMS error below which nothing more is added (0.2 %: the accuracy of a good
     /// potentiostat; a residual that small is no evidence of a missing element).
     pub accuracy_floor: f64,
+    /// Bootstrap replicates of the DRT whose peaks are reported (0: peaks without intervals).
+    pub drt_bootstrap: usize,
 }
 
 impl Default for DiagnoseOptions {
@@ -132,6 +139,7 @@ impl Default for DiagnoseOptions {
             weight: Weight::Modulus,
             kk: KkOptions::default(),
             accuracy_floor: 0.002,
+            drt_bootstrap: 20,
         }
     }
 }
@@ -151,6 +159,8 @@ pub struct Step {
     pub delta_criterion: f64,
     /// The fit after the step (None for non_stationary).
     pub fit: Option<FitResult>,
+    /// What else supports the step (the DRT's peaks for `additional_arc`), in words.
+    pub evidence: Option<String>,
 }
 
 /// A rejected candidate and why (for the report).
@@ -183,6 +193,45 @@ pub struct Diagnosis {
     pub final_fit: FitResult,
     /// Criterion used.
     pub criterion: Criterion,
+    /// The DRT of the data (None when they fail Lin-KK or the DRT could not be computed).
+    pub drt: Option<crate::drt::DrtResult>,
+}
+
+/// τ of every parallel block of one R with one C or CPE (s).
+fn arc_taus(r: &FitResult) -> Vec<f64> {
+    let mut out = Vec::new();
+    for e in r.circuit.root().elements() {
+        if e.def.symbol != "R" {
+            continue;
+        }
+        let rv = r.value(&e.name()).unwrap_or(f64::NAN);
+        if let Some(c) = r.value(&format!("C{}", e.index)) {
+            out.push(rv * c);
+        } else if let (Some(q), Some(n)) = (
+            r.value(&format!("CPE{}_0", e.index)),
+            r.value(&format!("CPE{}_1", e.index)),
+        ) {
+            out.push((rv * q).powf(1.0 / n));
+        }
+    }
+    out.retain(|t| t.is_finite() && *t > 0.0);
+    out
+}
+
+/// The DRT peak farthest in ln τ from every arc of `r`: (τ, R).
+fn uncovered_peak(drt: &crate::drt::DrtResult, r: &FitResult) -> Option<(f64, f64)> {
+    let arcs = arc_taus(r);
+    drt.peaks
+        .iter()
+        .map(|p| {
+            let d = arcs
+                .iter()
+                .map(|t| (p.tau_s / t).ln().abs())
+                .fold(f64::INFINITY, f64::min);
+            (d, p.tau_s, p.resistance_ohm)
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, t, rr)| (t, rr))
 }
 
 /// The oxide arc of the paper's model R_m + R_o‖C in a (possibly extended) fit: R1 with C1,
@@ -497,6 +546,7 @@ pub fn diagnose(
             rel_rmse_after: base_fit.rel_rmse,
             delta_criterion: 0.0,
             fit: None,
+            evidence: Some(kk_failure(&kk)),
         });
         return Ok(Diagnosis {
             final_fit: base_fit.clone(),
@@ -506,8 +556,17 @@ pub fn diagnose(
             steps,
             rejected,
             criterion: opts.criterion,
+            drt: None,
         });
     }
+    let drt = crate::drt::drt(
+        spectrum,
+        &crate::drt::DrtOptions {
+            bootstrap: opts.drt_bootstrap,
+            ..Default::default()
+        },
+    )
+    .ok();
     let mut current = base_fit.clone();
     for step in 0..opts.max_steps {
         if current.rel_rmse <= opts.accuracy_floor {
@@ -522,8 +581,28 @@ pub fn diagnose(
                 if spectrum.len() < c.n_params() {
                     continue;
                 }
+                let mut w = warm(&current, &c);
+                if effect == Effect::AdditionalArc {
+                    if let Some((t, rr)) = drt.as_ref().and_then(|d| uncovered_peak(d, &current)) {
+                        // the new block is the last element pair; its R and C (or Q, n) are NaN
+                        for (i, p) in c.params().iter().enumerate() {
+                            if !w[i].is_nan() {
+                                continue;
+                            }
+                            if p.name.starts_with('R') {
+                                w[i] = rr;
+                            } else if p.name.starts_with('C') && !p.name.starts_with("CPE") {
+                                w[i] = t / rr;
+                            } else if p.name.ends_with("_0") {
+                                w[i] = t.powf(0.9) / rr;
+                            } else if p.name.ends_with("_1") {
+                                w[i] = 0.9;
+                            }
+                        }
+                    }
+                }
                 let o = FitOptions {
-                    warm: Some(warm(&current, &c)),
+                    warm: Some(w),
                     ..fo.clone()
                 };
                 let Ok(r) = fit(spectrum, &c, &o) else {
@@ -560,6 +639,19 @@ pub fn diagnose(
         else {
             break;
         };
+        let evidence = match (&drt, effect) {
+            (Some(d), Effect::AdditionalArc) => Some(format!(
+                "DRT: {} peak(s) at tau = [{}] s; the circuit had {} arc(s)",
+                d.peaks.len(),
+                d.peaks
+                    .iter()
+                    .map(|p| format!("{:.3e}", p.tau_s))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                arc_taus(&current).len()
+            )),
+            _ => None,
+        };
         steps.push(Step {
             effect,
             circuit: r.circuit.to_string(),
@@ -567,6 +659,7 @@ pub fn diagnose(
             rel_rmse_after: r.rel_rmse,
             delta_criterion: gain,
             fit: Some(r.clone()),
+            evidence,
         });
         current = r;
     }
@@ -578,7 +671,39 @@ pub fn diagnose(
         rejected,
         final_fit: current,
         criterion: opts.criterion,
+        drt,
     })
+}
+
+/// Where and how much the data fail Lin-KK: the band of residuals above 1 % and the largest.
+pub fn kk_failure(kk: &KkResult) -> String {
+    let n = kk.freq.len();
+    let mag: Vec<f64> = (0..n)
+        .map(|i| kk.res_re[i].abs().max(kk.res_im[i].abs()))
+        .collect();
+    let Some(worst) = (0..n).max_by(|&a, &b| mag[a].total_cmp(&mag[b])) else {
+        return "no points".into();
+    };
+    let above: Vec<f64> = (0..n)
+        .filter(|&i| mag[i] > 0.01)
+        .map(|i| kk.freq[i])
+        .collect();
+    let band = if above.is_empty() {
+        "no residual above 1 %".to_string()
+    } else {
+        let lo = above.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = above.iter().copied().fold(0.0f64, f64::max);
+        format!(
+            "{} of {n} points with a residual above 1 %, between {lo:.4e} and {hi:.4e} Hz",
+            above.len()
+        )
+    };
+    format!(
+        "Lin-KK residuals: RMS {:.2} %, largest {:.2} % at {:.4e} Hz; {band}",
+        100.0 * kk.rms_residual,
+        100.0 * mag[worst],
+        kk.freq[worst]
+    )
 }
 
 #[cfg(test)]

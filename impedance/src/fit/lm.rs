@@ -4,7 +4,8 @@
 //! control of λ after Nielsen (Madsen, Nielsen & Tingleff, "Methods for non-linear least
 //! squares problems", IMM DTU 2004, §3.2). Stops on a small relative decrease of the cost
 //! (ftol), a small step (xtol) or a small scaled gradient (gtol). All buffers are allocated
-//! once per call; the residual callback writes into them.
+//! once per call; the residual callback writes into them. The step's linear system is solved
+//! by faer's Cholesky factorisation.
 
 use crate::linalg;
 
@@ -119,7 +120,7 @@ pub fn minimize<P: Residuals>(prob: &mut P, x0: &[f64], opts: &LmOptions) -> LmR
         for i in 0..n {
             h[i] = -g[i];
         }
-        if !linalg::cholesky(&mut lhs, n) {
+        if !linalg::spd_solve(&lhs, n, &mut h) {
             lambda *= nu;
             nu *= 2.0;
             if lambda > 1e30 {
@@ -133,7 +134,6 @@ pub fn minimize<P: Residuals>(prob: &mut P, x0: &[f64], opts: &LmOptions) -> LmR
             }
             continue;
         }
-        linalg::cholesky_solve(&lhs, n, &mut h);
         let hnorm = norm(&h);
         let xnorm = norm(&x);
         if hnorm <= opts.xtol * (xnorm + opts.xtol) {

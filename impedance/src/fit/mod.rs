@@ -115,6 +115,9 @@ pub enum FitError {
         value: f64,
         rule: &'static str,
     },
+    /// Impedances that cannot be fitted (zero, or a scale that overflows).
+    #[error("{0}")]
+    NonPhysical(String),
     /// Fewer points than free parameters.
     #[error("{points} points are fewer than the {free} free parameters of {circuit}")]
     TooFewPoints {
@@ -410,6 +413,7 @@ pub fn fit(
     circuit: &Circuit,
     opts: &FitOptions,
 ) -> Result<FitResult, FitError> {
+    spectrum.check_physical().map_err(FitError::NonPhysical)?;
     let np = circuit.n_params();
     let names = circuit.param_names();
     let unknown = |name: &str| FitError::UnknownParameter {

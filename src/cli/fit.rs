@@ -451,6 +451,5 @@ pub fn run(a: Args) -> CliResult {
     if failed > 0 {
         return Ok(2);
     }
-    write_stdout(&out)?;
     Ok(if all_converged { 0 } else { 1 })
 }

@@ -72,7 +72,8 @@ fn folder_of_ten_good_files_and_one_corrupt() {
     write(&d.join("s05_bad.csv"), "f,Z',Z''\n1,2,oops\n");
     let ds = d.to_string_lossy().into_owned();
     for cmd in ["fit", "validate", "diagnose"] {
-        let summary = d.join(format!("{cmd}-summary.csv"));
+        // outside the spectra folder, or the next command would read it as a spectrum
+        let summary = d.with_extension(format!("{cmd}-summary.csv"));
         let o = run(&[cmd, &ds, "--json", "--summary", summary.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
         let e = stderr(&o);
@@ -101,7 +102,9 @@ fn folder_of_ten_good_files_and_one_corrupt() {
         if cmd == "fit" {
             // R_o of the third file
             let row = csv.lines().find(|l| l.contains("s02.csv")).unwrap();
-            let ro: f64 = row.split(',').nth(2).unwrap().parse().unwrap();
+            // the circuit cell is quoted (it holds a comma): R_o follows it
+            let after = row.split("\",").nth(1).unwrap();
+            let ro: f64 = after.split(',').next().unwrap().parse().unwrap();
             assert!((ro / 1200.0 - 1.0).abs() < 0.01, "{row}");
         }
     }
@@ -192,7 +195,7 @@ fn drt_json_and_plot() {
         assert_eq!(p["tau_ci95_s"].as_array().unwrap().len(), 2);
     }
     assert!(png.is_file());
-    let o = run(&["drt", &f, "--lambda", "-1"]);
+    let o = run(&["drt", &f, "--lambda=-1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--lambda"));
     let o = run(&["drt", "--help"]);

@@ -603,11 +603,11 @@ mod tests {
     fn ga_100um_matches_hand_calculation() {
         let (ga, plate) = powder("ga");
         let r = row(&ga, &plate, 100e-6);
-        // weight: pi/6 D^3 rho g = 4.09e-8 N (issue 5)
+        // weight: pi/6 D^3 rho g = 4.09e-8 N
         let w = PI / 6.0 * 1e-12 * 7970.0 * 9.80665;
         assert!((r.weight_n - w).abs() < 1e-12 * w);
         assert!((r.weight_n - 4.09e-8).abs() < 0.01e-8);
-        // DMT 4 pi gamma R* with R* = 25 µm: 4.08e-6 N (issue 5)
+        // DMT 4 pi gamma R* with R* = 25 µm: 4.08e-6 N
         assert!((r.dmt_n - 4.0 * PI * 0.013 * 25e-6).abs() < 1e-15);
         assert!((r.dmt_n - 4.08e-6).abs() < 0.01e-6);
         // smooth vdW A R*/(6 s0^2) = 2.6 µN

@@ -183,13 +183,8 @@ fn bad_input_is_one_line_with_exit_code_2() {
 #[test]
 fn the_peer_bed_scenario_loads() {
     // the benchmark scenario reads the shared LAMMPS bed; a few steps only
-    let peer = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/bench/dem-peer/settled_bed_10k.data"
-    );
-    if !Path::new(peer).exists() {
-        return;
-    }
+    let peer = common::shared_or_panic("bench/dem-peer/settled_bed_10k.data");
+    let peer = peer.to_str().unwrap();
     let d = tmpdir("peer");
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),

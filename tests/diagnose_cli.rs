@@ -1,8 +1,9 @@
 //! End-to-end tests of `tribospread diagnose`: the JSON contract, the real files' effects,
 //! a generated spectrum with an undeclared lead inductance, and bad input.
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
+
+mod common;
 
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_tribospread"))
@@ -12,8 +13,7 @@ fn run(args: &[&str]) -> Output {
 }
 
 fn shared(name: &str) -> String {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/eis/"))
-        .join(name)
+    common::shared_or_panic(&format!("data/eis/{name}"))
         .to_string_lossy()
         .into_owned()
 }

@@ -8,8 +8,10 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tribospread"))
 }
 
+mod common;
+
 fn shared(name: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/eis/")).join(name)
+    common::shared_or_panic(&format!("data/eis/{name}"))
 }
 
 fn tmp(name: &str, content: &str) -> PathBuf {

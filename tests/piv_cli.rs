@@ -7,8 +7,12 @@ use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_tribospread");
 
+mod common;
+
 fn data(name: &str) -> String {
-    format!("{}/../shared/data/piv/{name}", env!("CARGO_MANIFEST_DIR"))
+    common::shared_or_panic(&format!("data/piv/{name}"))
+        .to_string_lossy()
+        .into_owned()
 }
 
 fn run(args: &[&str]) -> (i32, String, String) {

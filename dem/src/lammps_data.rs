@@ -248,18 +248,19 @@ mod tests {
             env!("CARGO_MANIFEST_DIR"),
             "/../../shared/bench/dem-peer/settled_bed_10k.data"
         );
-        if let Ok(d) = read(Path::new(p)) {
-            assert_eq!(d.atoms.len(), 10_000);
-            let rmin = d
-                .atoms
-                .iter()
-                .map(|a| a.radius)
-                .fold(f64::INFINITY, f64::min);
-            let rmax = d.atoms.iter().map(|a| a.radius).fold(0.0, f64::max);
-            assert!(
-                rmin >= 12.5e-6 * 0.999 && rmax <= 90e-6 * 1.001,
-                "radii {rmin}..{rmax}"
-            );
-        }
+        let d = read(Path::new(p)).unwrap_or_else(|e| {
+            panic!("{e} (the tests read the brief's data beside the repository)")
+        });
+        assert_eq!(d.atoms.len(), 10_000);
+        let rmin = d
+            .atoms
+            .iter()
+            .map(|a| a.radius)
+            .fold(f64::INFINITY, f64::min);
+        let rmax = d.atoms.iter().map(|a| a.radius).fold(0.0, f64::max);
+        assert!(
+            rmin >= 12.5e-6 * 0.999 && rmax <= 90e-6 * 1.001,
+            "radii {rmin}..{rmax}"
+        );
     }
 }

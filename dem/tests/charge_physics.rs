@@ -611,67 +611,6 @@ fn charge_and_field_are_independent_of_the_thread_count() {
     }
 }
 
-/// The error of holding the field of the other charges for k − 1 steps, on a bipolar charged
-/// cloud falling at 0.3 m/s onto the grounded plate (charges drain on touching it): force on
-/// each particle with the held field against a fresh evaluation of the same state.
-/// `cargo test -p dem --release --test charge_physics field_hold_error_table -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn field_hold_error_table() {
-    println!("update_every hold_steps median_rel_err p90_rel_err max_rel_err (of the electrostatic force)");
-    for &k in &[2u64, 10, 50, 100, 200] {
-        let mut w = charged_cloud(300, 21);
-        w.gravity = [0.0, 0.0, -9.81];
-        for v in w.spheres.v.iter_mut() {
-            v[2] = -0.3;
-        }
-        w.enable_charge(charge_model(4.0 / 5710.5, 0.5, &["plate"]))
-            .unwrap();
-        w.enable_field(FieldSpec {
-            update_every: k,
-            ..FieldSpec::default()
-        })
-        .unwrap();
-        let mut errs = Vec::new();
-        for round in 0..6 {
-            // advance to one step before the next refresh: the held field is k - 1 steps old
-            let target = (round + 1) * 150 * k.max(2) / k * k + k - 1;
-            while w.step < target {
-                w.step().unwrap();
-            }
-            let mut held = w.clone();
-            let mut fresh = w.clone();
-            let mut none = w.clone();
-            fresh.field.as_mut().unwrap().last_update = u64::MAX; // forces a re-evaluation
-            none.field = None;
-            held.compute_forces();
-            fresh.compute_forces();
-            none.compute_forces();
-            for i in 0..w.spheres.len() {
-                let fe: Vec<f64> = (0..3)
-                    .map(|c| fresh.spheres.force[i][c] - none.spheres.force[i][c])
-                    .collect();
-                let de: Vec<f64> = (0..3)
-                    .map(|c| held.spheres.force[i][c] - fresh.spheres.force[i][c])
-                    .collect();
-                let n = fe.iter().map(|x| x * x).sum::<f64>().sqrt();
-                if n > 0.0 {
-                    errs.push(de.iter().map(|x| x * x).sum::<f64>().sqrt() / n);
-                }
-            }
-        }
-        errs.sort_by(f64::total_cmp);
-        let at = |p: f64| errs[((errs.len() - 1) as f64 * p) as usize];
-        println!(
-            "{k} {} {:.2e} {:.2e} {:.2e}",
-            k - 1,
-            at(0.5),
-            at(0.9),
-            at(1.0)
-        );
-    }
-}
-
 /// A run with the charge and field stages resumed from a checkpoint continues bit-identically:
 /// charges, per-contact charge state, per-particle history and the held field are saved.
 #[test]
@@ -941,86 +880,16 @@ fn peer_bed(k: u32) -> World {
     w
 }
 
-/// Iterations, time and charge error of the relaxation window on the peer bed (prints a table:
-/// `cargo test -p dem --release --test charge_physics relaxation_window_on_the_peer_bed --
-/// --ignored --nocapture`).
+/// The two relaxation solvers on the peer bed agree: the initial bipolar charges relaxing (no
+/// contact charging) for 300 steps, by the pairwise sweep (the default at this Δt/τ) and by the
+/// backward-Euler network solve at tolerance 1e-6, at a 1 % larger contact conductance and at
+/// Δt/4 and Δt/16, each differ from the network solve at tolerance 1e-10 by less than 5 % of the
+/// charge moved (the table it prints beside the check shows the model's own sensitivity, a 1 %
+/// conductance change, for scale). Sixteen runs of the 10,000-sphere bed: release only,
+/// `cargo test -p dem --release --test charge_physics relaxation_solvers_on_the_peer_bed --
+/// --ignored --nocapture`.
 #[test]
-#[ignore]
-fn relaxation_window_on_the_peer_bed() {
-    let steps = 300;
-    let q0 = peer_bed(1).spheres.charge.clone();
-    let mut reference: Option<Vec<f64>> = None;
-    println!("k  iterations  solves  charge_stage_s  err_vs_k1(rel. to moved)  max_err/q_max");
-    // the last row: every step, but the contact conductance 1 % higher (the sensitivity of
-    // the result to the model's conductance, for scale)
-    // and rows at looser solver tolerances
-    for (k, gscale, tol) in [
-        (1u32, 1.0, 1e-6),
-        (2, 1.0, 1e-6),
-        (5, 1.0, 1e-6),
-        (10, 1.0, 1e-6),
-        (20, 1.0, 1e-6),
-        (1, 1.01, 1e-6),
-        (1, 1.0, 1e-5),
-        (1, 1.0, 1e-4),
-        (1, 1.0, 1e-3),
-        (10, 1.0, 1e-4),
-    ] {
-        let mut w = peer_bed(k);
-        let m = &mut w.charge.as_mut().unwrap().model;
-        m.conductance_per_reff_s_per_m *= gscale;
-        m.tolerance = tol;
-        // the backward-Euler window of this table (the default `auto` would relax pairwise)
-        m.solver = RelaxSolver::Network;
-        for _ in 0..steps {
-            w.step().unwrap();
-        }
-        let c = w.charge.as_ref().unwrap();
-        let q = w.spheres.charge.clone();
-        let r = reference.get_or_insert_with(|| q.clone());
-        let moved: f64 = r
-            .iter()
-            .zip(&q0)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let err: f64 = r
-            .iter()
-            .zip(&q)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let qmax = q0.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let emax = r
-            .iter()
-            .zip(&q)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        println!(
-            "{k:<3}{:>10}{:>8}{:>15.3}{:>26.3e}{:>15.3e}{}",
-            c.iterations,
-            c.solves,
-            c.time_s,
-            err / moved,
-            emax / qmax,
-            if gscale != 1.0 {
-                "   (G x 1.01)".to_string()
-            } else if tol != 1e-6 {
-                format!("   (tolerance {tol:e})")
-            } else {
-                String::new()
-            }
-        );
-    }
-}
-
-/// The two relaxation solvers on the peer bed (prints a table: `cargo test -p dem --release
-/// --test charge_physics relaxation_solvers_on_the_peer_bed -- --ignored --nocapture`): the
-/// initial bipolar charges relaxing (no contact charging) for 300 steps, by the pairwise sweep
-/// (the default at this Δt/τ) and by the
-/// backward-Euler network solve at tolerances 1e-6 and 1e-10, each against the latter, beside
-/// the change a 1 % larger contact conductance makes (the model's own sensitivity, for scale).
-#[test]
-#[ignore]
+#[ignore = "16 runs of the 10,000-sphere bed; cargo test -p dem --release --test charge_physics relaxation_solvers_on_the_peer_bed -- --ignored"]
 fn relaxation_solvers_on_the_peer_bed() {
     let steps = 300;
     let q0 = peer_bed(1).spheres.charge.clone();

@@ -5,17 +5,17 @@
 //! Measured: per particle, |F_multipole − F_direct| / |F_direct| of the electrostatic force
 //! (the force with the field stage minus the force without it), with the direct sum at the
 //! same cutoff (5 D_max). The bounds below are the ones docs/charge-in-dem.md states.
-//! `cargo test -p dem --release --test field_multipole -- --nocapture` prints the table.
+//! `cargo test -p dem --release --test field_multipole -- --nocapture` prints the errors;
+//! `bash bench/dem_field_cost.sh` times the field evaluation.
 
 use dem::charge::set_initial_charge;
 use dem::field::{FieldMethod, FieldSpec};
 use dem::world::World;
-use std::path::Path;
+
+mod common;
 
 fn peer_bed() -> World {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../bench/dem/peer_10k.toml");
-    let s = dem::scenario::load(Path::new(p)).expect("peer scenario");
-    s.world
+    common::peer_scenario().world
 }
 
 /// Electrostatic force on every particle under `spec`.
@@ -170,36 +170,6 @@ fn multipole_expansion_error_alone_is_within_its_bound() {
         "{} {}",
         pct(&e, 0.5),
         pct(&e, 0.9)
-    );
-}
-
-/// Cost of one field evaluation on the peer bed (multipole, 5 D_max), one thread: the best of
-/// `FIELD_COST_REPEAT` (default 7) timed evaluations, with the near/far work counters.
-/// `RAYON_NUM_THREADS=1 cargo test -p dem --release --test field_multipole field_evaluation_cost -- --ignored --nocapture`
-#[test]
-#[ignore]
-fn field_evaluation_cost() {
-    let mut w = peer_bed();
-    set_initial_charge(&mut w, 1e-5, true, 3);
-    let repeat: usize = std::env::var("FIELD_COST_REPEAT")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(7);
-    let mut best = f64::INFINITY;
-    for _ in 0..repeat {
-        // a fresh stage evaluates the field at the next force computation
-        w.enable_field(FieldSpec::default()).unwrap();
-        w.compute_forces();
-        best = best.min(w.field.as_ref().unwrap().time_s);
-    }
-    let (near, far) = w.field.as_ref().unwrap().last_work();
-    let n = w.spheres.len() as f64;
-    println!(
-        "field evaluation: {:.2} ms ({:.2} us per particle); near-field source visits {:.0} (a symmetric pair counted once) and far cells {:.0} per particle",
-        best * 1e3,
-        best * 1e6 / n,
-        near as f64 / n,
-        far as f64 / n
     );
 }
 

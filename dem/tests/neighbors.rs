@@ -3,6 +3,8 @@
 use dem::neighbor::{Domain, Grid, NeighborList};
 use std::collections::BTreeSet;
 
+mod common;
+
 fn brute(domain: &Domain, x: &[[f64; 3]], r: &[f64], extra: f64) -> BTreeSet<(u32, u32)> {
     let mut s = BTreeSet::new();
     for i in 0..x.len() {
@@ -72,13 +74,8 @@ fn polydisperse_periodic_random() {
 
 #[test]
 fn the_peer_bed() {
-    let p = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/bench/dem-peer/settled_bed_10k.data"
-    );
-    let Ok(d) = dem::lammps_data::read(std::path::Path::new(p)) else {
-        return;
-    };
+    let p = common::shared_or_panic("bench/dem-peer/settled_bed_10k.data");
+    let d = dem::lammps_data::read(&p).unwrap();
     let x: Vec<[f64; 3]> = d.atoms.iter().map(|a| a.x).collect();
     let r: Vec<f64> = d.atoms.iter().map(|a| a.radius).collect();
     check(

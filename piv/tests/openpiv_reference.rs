@@ -9,12 +9,20 @@ use piv::peak::S2nMethod;
 use piv::validate::{validate, ValidationSettings};
 use piv::{read_image, Image};
 
+/// A file of ../shared/data/piv/: panics naming the path when it is missing, so the test fails
+/// instead of passing without the data.
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(concat!(
+    let p = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../shared/data/piv/"
     ))
-    .join(name)
+    .join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: the tests read the brief's data beside the repository",
+        p.display()
+    );
+    p
 }
 
 /// One row of a reference CSV.

@@ -88,9 +88,21 @@ pub fn fresh_scratch(tag: &str) -> PathBuf {
     dir
 }
 
-/// A file of `../shared/` (the brief's data beside the repository).
+/// A file of `../shared/` (the brief's data beside the repository), without checking it.
 pub fn shared(path: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/")).join(path)
+}
+
+/// A file or folder of `../shared/` that must exist: panics naming the path when it does not, so
+/// a test that needs the brief's data fails instead of passing without them.
+pub fn shared_or_panic(path: &str) -> PathBuf {
+    let p = shared(path);
+    assert!(
+        p.exists(),
+        "{} is missing: the tests read the brief's data beside the repository (../shared/{path})",
+        p.display()
+    );
+    p
 }
 
 /// The number under `key` of a JSON object (panics naming the key when it is missing).

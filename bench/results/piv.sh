@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# PIV of frames rendered from a quick PREP spreading run against the simulator's own particle
+# velocities in the same windows (`tribospread spread --render-frames`, `tribospread piv
+# --compare-sim`).
+source "$(dirname "$0")/_lib.bash"
+echo "## PIV of simulated frames against the simulation"
+echo
+"$BIN" spread --preset prep --scale quick --render-frames "$WORK/frames" --out "$WORK/spread" >/dev/null
+timed "$BIN" piv --sequence "$WORK/frames/*.png" --calibration "$WORK/frames/camera.toml" \
+  --compare-sim "$WORK/frames" --passes 3 --deform --min-contrast 5 --average
+echo "\`tribospread spread --preset prep --scale quick --render-frames frames\`, then"
+echo "\`tribospread piv --sequence 'frames/*.png' --calibration frames/camera.toml --compare-sim frames --passes 3 --deform --min-contrast 5 --average\` (${WALL_S} s wall):"
+echo
+echo '```text'
+cat "$WORK/out"
+echo '```'

@@ -7,6 +7,7 @@ if [ -z "${BIN:-}" ]; then
   cargo build --release -p tribospread >&2
   BIN="$ROOT/target/release/tribospread"
 fi
+export BIN ROOT
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 # `timed CMD...`: runs CMD, its stdout to $WORK/out, and sets WALL_S and CPU_S (user + system).

@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Cost of the charge and field stages relative to the contact-only step (peer bed, one thread,
-# user CPU s of 300 steps, median of 9; bench/dem_field.sh in its CPU mode), and the cost of one
-# field evaluation (bench/dem_field_cost.sh).
+# user CPU s of 300 steps, median of 9; bench/dem_field.sh in its CPU mode; about 30 minutes).
 source "$(dirname "$0")/_lib.bash"
 echo "## Cost of the charge and field stages"
 echo
@@ -11,6 +10,8 @@ echo '```'
 MODE=cpu REPEAT=9 bash "$ROOT/bench/dem_field.sh"
 echo '```'
 echo
-echo "One field evaluation, one thread (\`bash bench/dem_field_cost.sh\`):"
+echo "Accuracy of the multipole field on the peer bed (\`cargo test -p dem --release --test field_multipole -- --nocapture\`):"
 echo
-bash "$ROOT/bench/dem_field_cost.sh"
+echo '```'
+cargo test -q -p dem --release --test field_multipole -- --nocapture --test-threads 1 2>&1 | grep -v "^running\|^test result\|^$" || true
+echo '```'

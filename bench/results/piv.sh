@@ -14,3 +14,10 @@ echo
 echo '```text'
 cat "$WORK/out"
 echo '```'
+echo
+echo "The three real pairs against the OpenPIV 0.26.1 reference fields of ../shared/data/piv/reference"
+echo "(\`cargo test --release -p piv --test openpiv_reference -- --nocapture\`):"
+echo
+echo '```text'
+cargo test -q --release -p piv --test openpiv_reference -- --nocapture --test-threads 1 2>&1 | grep -v "^running\|^test result\|^$" || true
+echo '```'

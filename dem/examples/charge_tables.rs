@@ -194,7 +194,10 @@ fn window_table() {
         };
         let moved = norm(r, &q0);
         let err = norm(r, q);
-        let emax = r.iter().zip(q).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let emax = r
+            .iter()
+            .zip(q)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         let case = if gscale != 1.0 {
             "G × 1.01".to_string()
         } else {

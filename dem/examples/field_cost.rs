@@ -114,7 +114,9 @@ fn blade_image_cost(repeat: usize) {
             best[k] = best[k].min(w.field.as_ref().unwrap().time_s);
         }
     }
-    println!("| pile in front of the blade | spheres | without blade images (ms) | with (ms) | ratio |");
+    println!(
+        "| pile in front of the blade | spheres | without blade images (ms) | with (ms) | ratio |"
+    );
     println!("|---|---|---|---|---|");
     println!(
         "| 40 × 20 × 6 lattice, R 20 µm, ±1e-5 C/kg | {n} | {:.2} | {:.2} | {:.2}× |",

@@ -45,9 +45,9 @@ fn main() {
                 seeds = v
                     .split(',')
                     .map(|s| {
-                        s.trim()
-                            .parse()
-                            .unwrap_or_else(|_| fail(&format!("--seeds `{v}`: `{s}` is not a seed")))
+                        s.trim().parse().unwrap_or_else(|_| {
+                            fail(&format!("--seeds `{v}`: `{s}` is not a seed"))
+                        })
                     })
                     .collect();
             }

@@ -49,7 +49,6 @@ fn profile_angles_of_a_triangle_are_its_angle() {
     assert!((area.to_radians().tan() - mean).abs() < 1e-9);
 }
 
-
 /// Proxy: slope θ with tan θ = 0.25, between the rolling (0.05) and sliding (0.5) friction.
 #[test]
 fn a_rod_along_an_incline_stays_where_a_sphere_rolls() {

@@ -217,4 +217,3 @@ pub fn heap(spheres_only: bool, bodies: usize, seed: u64) -> Heap {
         profile,
     }
 }
-

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Cost of one electrostatic field evaluation, one thread (bench/dem_field_cost.sh): the peer bed,
+# and a charged pile in front of a grounded blade with and without the blade images.
+source "$(dirname "$0")/_lib.bash"
+echo "## Cost of one field evaluation"
+echo
+echo "\`bash bench/dem_field_cost.sh\` (dem/examples/field_cost.rs, \`RAYON_NUM_THREADS=1\`):"
+echo
+bash "$ROOT/bench/dem_field_cost.sh"

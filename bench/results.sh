@@ -59,12 +59,13 @@ for s in "${run[@]}"; do
   echo "== $s" >&2
   tmp=$(mktemp)
   t0=$(date +%s)
+  load=$(cut -d' ' -f1 /proc/loadavg)
   if bash "$ROOT/bench/results/$s.sh" >"$tmp"; then
     t1=$(date +%s)
     {
       head -n 1 "$tmp"
       echo
-      echo "> \`bash bench/results/$s.sh\` (in \`bash bench/results.sh\`), commit $commit, $machine; $((t1 - t0)) s wall."
+      echo "> \`bash bench/results/$s.sh\` (in \`bash bench/results.sh\`), commit $commit, $machine, load average $load at the start; $((t1 - t0)) s wall."
       tail -n +2 "$tmp"
     } >"$OUTDIR/$s.md"
   else

@@ -18,6 +18,6 @@ j = json.load(open(sys.argv[1]))
 print("| key | value |")
 print("|---|---|")
 for k, v in j.items():
-    if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+    if k != "out_dir" and isinstance(v, (int, float, str)) and not isinstance(v, bool):
         print(f"| `{k}` | {v:.6g} |" if isinstance(v, float) else f"| `{k}` | {v} |")
 PY

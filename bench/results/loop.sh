@@ -19,3 +19,8 @@ for p in ga prep; do
     python3 "$ROOT/bench/results/loop_fmt.py" "synthetic $e, $p" "$cmd" "$WORK/s.json"
   done
 done
+echo
+for p in ga prep; do
+  echo "Verdict, paper, $p: $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["verdict"])' "$WORK/$p.json")"
+  echo
+done

@@ -18,7 +18,8 @@ rows = {c["effect"]: c for c in j.get("candidates", [])}
 if chosen:
     c = rows.get(chosen, {})
     lo, hi = c.get("ci95", [None, None])
-    fit = f'{g(c.get("fitted"))} ± {g(c.get("sigma"), 2)} (95 %: {g(lo)}–{g(hi)})'
+    adm = (c.get("admissible") or {}).get("hi")
+    fit = f'{g(c.get("fitted"))} ± {g(c.get("sigma"), 2)} (95 %: {g(lo)}–{g(hi)}; admissible ≤ {g(adm)})'
     named = f"**{chosen}**"
 else:
     fit = "–"

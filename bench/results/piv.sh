@@ -12,7 +12,7 @@ echo "\`tribospread spread --preset prep --scale quick --render-frames frames\`,
 echo "\`tribospread piv --sequence 'frames/*.png' --calibration frames/camera.toml --compare-sim frames --passes 3 --deform --min-contrast 5 --average\` (${WALL_S} s wall):"
 echo
 echo '```text'
-cat "$WORK/out"
+sed "s|$WORK/||g" "$WORK/out"
 echo '```'
 echo
 echo "The three real pairs against the OpenPIV 0.26.1 reference fields of ../shared/data/piv/reference"

@@ -7,6 +7,7 @@ mod cohesion;
 mod dem;
 mod demo;
 mod diagnose;
+mod electrostatics;
 mod error;
 mod fit;
 mod loop_cmd;
@@ -51,6 +52,8 @@ enum Command {
     Charge(charge::Args),
     /// Compare electrostatic with van der Waals cohesion per particle size for a powder.
     Cohesion(cohesion::Args),
+    /// Electrostatics of conducting particles: `pair` gives two spheres' force, capacitance matrix, potentials.
+    Electrostatics(electrostatics::Args),
     /// Sample a powder (size and multi-sphere shape distributions) and report D-values, elongated fraction and clumps.
     Powder(powder::Args),
     /// Run a DEM scenario (Hertz-Mindlin, rolling, DMT, vdW, charge and field, clumps; walls and blade): CSV, VTK, checkpoints, JSON summary.
@@ -77,6 +80,7 @@ pub fn try_main() -> CliResult {
         Command::Diagnose(a) => diagnose::run(a),
         Command::Spread(a) => spread::run(a),
         Command::Cohesion(a) => cohesion::run(a),
+        Command::Electrostatics(a) => electrostatics::run(a),
         Command::Charge(a) => charge::run(a),
         Command::Loop(a) => loop_cmd::run(a),
         Command::Predict(a) => predict::run(a),

@@ -14,11 +14,15 @@
 //! | [`vdw`] | Hamaker A·R*/(6 s²), sphere–plate, Rabinovich roughness | in contact and up to a cutoff gap |
 //! | [`electrostatic`] | Coulomb, image charges in a grounded floor, the paper's eq 10, contact-potential force, exact conducting sphere–plane | a field over a cutoff of a few diameters |
 //! | [`capillary`] | Willett et al. (2000) liquid bridge, Kelvin-radius volume from humidity, rupture distance | in contact and up to the rupture gap |
+//! | [`conductors`] | two conducting spheres (and sphere–plane): capacitance matrix from the bispherical image series, potentials, energy, force at fixed charge, thin films in series | near neighbours, within a few radii |
+//! | [`paschen`] | Paschen breakdown of a gap, field emission across micrometre gaps, Peek's corona-onset field at a sphere | caps on charge and potential difference |
 //! | [`charge`] | condenser model Δq = k·C_c·(V_c − ΔV), Hertz area and duration with the physical modulus, breakdown cap, implicit resistor-network relaxation | per contact, per step |
 
 pub mod capillary;
 pub mod charge;
+pub mod conductors;
 pub mod electrostatic;
+pub mod paschen;
 pub mod vdw;
 
 /// Vacuum permittivity ε0 in F/m (CODATA 2018).

@@ -88,6 +88,81 @@ pub struct CohesionRow {
     pub needed_q_per_m_conducting: f64,
     pub needed_conducting_is_possible: bool,
     pub bond_vdw_smooth: f64,
+    /// Conductor model of a touching pair: two metal cores behind the oxide films (gap 0
+    /// between the film surfaces, each film d_ox thick with the oxide's permittivity).
+    pub conductor: ConductorPair,
+}
+
+/// Two touching particles as conductors behind their films ([`dem::laws::conductors`]), with
+/// breakdown from Peek's corona-onset field ([`dem::laws::paschen`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConductorPair {
+    /// Force between a charged and a neutral particle, per q/m level of the charged one, N
+    /// (negative = attractive).
+    #[serde(rename = "charged_neutral_N")]
+    pub charged_neutral_n: BTreeMap<String, f64>,
+    /// Force between particles with ±q, per q/m level, N (negative = attractive).
+    #[serde(rename = "bipolar_N")]
+    pub bipolar_n: BTreeMap<String, f64>,
+    /// q/m at which the ±q conductor attraction equals the calibrated DMT pull-off, C/kg.
+    #[serde(rename = "needed_q_per_m_bipolar_C_per_kg")]
+    pub needed_q_per_m_bipolar: f64,
+    /// q/m of the charged particle at which its attraction to a neutral one equals DMT, C/kg.
+    #[serde(rename = "needed_q_per_m_charged_neutral_C_per_kg")]
+    pub needed_q_per_m_charged_neutral: f64,
+    /// The charge a contact at the contact potential V_c holds between the two cores:
+    /// q = V_c/(P_aa + P_bb − 2 P_ab), as q/m, C/kg.
+    #[serde(rename = "contact_potential_q_per_m_C_per_kg")]
+    pub contact_potential_q_per_m: f64,
+    /// The largest q/m an isolated particle holds before corona onset (Peek's sphere field,
+    /// extrapolated below millimetre radii), C/kg.
+    #[serde(rename = "surface_field_limit_q_per_m_C_per_kg")]
+    pub surface_field_limit_q_per_m: f64,
+    /// Peek's corona-onset field at the particle's surface, V/m.
+    #[serde(rename = "surface_field_limit_V_per_m")]
+    pub surface_field_limit_v_per_m: f64,
+    /// The DMT-matching ±q charge is below the surface-field limit.
+    pub needed_bipolar_is_possible: bool,
+}
+
+/// The conductor-model block of a row for diameter `d`, mass `m`, DMT pull-off `dmt`.
+fn conductor_pair(p: &Powder, d: f64, m: f64, dmt: f64) -> ConductorPair {
+    use dem::laws::conductors::{Film, SpherePair};
+    use dem::laws::paschen::GasBreakdown;
+    let r = 0.5 * d;
+    let film = Film {
+        thickness: p.oxide_thickness_m.value,
+        permittivity: p.oxide_permittivity.value,
+    };
+    let pair = SpherePair::with_films(r, r, 0.0, film);
+    let cap = pair.capacitance();
+    let el = cap.elastance();
+    let q_vc = p.contact_potential_v.value.abs() / (el[0][0] + el[1][1] - 2.0 * el[0][1]);
+    let mut charged_neutral = BTreeMap::new();
+    let mut bipolar = BTreeMap::new();
+    for (qm, key) in Q_PER_M_LEVELS {
+        let q = qm * m;
+        charged_neutral.insert(key.to_string(), pair.force([q, 0.0]));
+        bipolar.insert(key.to_string(), pair.force([q, -q]));
+    }
+    // at fixed geometry the force is quadratic in the charges
+    let unit = m;
+    let f_bi = pair.force([unit, -unit]).abs();
+    let f_cn = pair.force([unit, 0.0]).abs();
+    let air = GasBreakdown::air();
+    let e_c = air.sphere_surface_field(r);
+    let limit = air.sphere_charge_limit(r) / m;
+    let needed_bi = (dmt / f_bi).sqrt();
+    ConductorPair {
+        charged_neutral_n: charged_neutral,
+        bipolar_n: bipolar,
+        needed_q_per_m_bipolar: needed_bi,
+        needed_q_per_m_charged_neutral: (dmt / f_cn).sqrt(),
+        contact_potential_q_per_m: q_vc / m,
+        surface_field_limit_q_per_m: limit,
+        surface_field_limit_v_per_m: e_c,
+        needed_bipolar_is_possible: needed_bi <= limit,
+    }
 }
 
 /// The comparison for one powder.
@@ -180,6 +255,7 @@ pub fn row(p: &Powder, plate: &Plate, d: f64) -> CohesionRow {
         needed_q_per_m_conducting: needed_c,
         needed_conducting_is_possible: needed_c <= el.breakdown_q_per_m_c_per_kg,
         bond_vdw_smooth: smooth.pair_attraction(pair, 0.0) / w,
+        conductor: conductor_pair(p, d, m, dmt),
     }
 }
 
@@ -344,6 +420,40 @@ fn conclude(p: &Powder, rows: &[CohesionRow]) -> (String, Vec<String>) {
         span(
             range(rows.iter().map(|r| r.breakdown_q_per_m / r.saturation_q_per_m)).0,
             range(rows.iter().map(|r| r.breakdown_q_per_m / r.saturation_q_per_m)).1
+        )
+    ));
+    let (nb_lo, nb_hi) = range(rows.iter().map(|r| r.conductor.needed_q_per_m_bipolar));
+    let (nn_lo, nn_hi) = range(
+        rows.iter()
+            .map(|r| r.conductor.needed_q_per_m_charged_neutral),
+    );
+    let (pk_lo, pk_hi) = range(rows.iter().map(|r| r.conductor.surface_field_limit_q_per_m));
+    let (ek_lo, ek_hi) = range(rows.iter().map(|r| r.conductor.surface_field_limit_v_per_m));
+    let (qv_lo, qv_hi) = range(rows.iter().map(|r| r.conductor.contact_potential_q_per_m));
+    let n_pk = rows
+        .iter()
+        .filter(|r| r.conductor.needed_bipolar_is_possible)
+        .count();
+    let pk_verdict = match n_pk {
+        0 => "above it at every diameter: impossible".to_string(),
+        k if k == rows.len() => "below it at every diameter: physically possible, so the verdict rests on the charge a contact can deliver, not on breakdown".to_string(),
+        k => format!("below it at {k} of {} diameters", rows.len()),
+    };
+    notes.push(format!(
+        "Conductor model (two metal cores behind {} nm films of permittivity {}, touching): matching DMT needs q/m = {} C/kg for a ±q pair and {} C/kg for a charged particle on a neutral one. With the surface-field cap of Peek's corona-onset law ({} MV/m, an extrapolation below the millimetre radii it was measured on) instead of the bulk 3 MV/m, a particle holds up to {} C/kg; the ±q requirement is {}. A contact at the contact potential {} V (assumed) holds {} C/kg between the cores, {}x less than the DMT-matching charge: V_c would have to be {} V, and the charge would have to survive the film's leak time after separation.",
+        sig(p.oxide_thickness_m.value * 1e9),
+        sig(p.oxide_permittivity.value),
+        span(nb_lo, nb_hi),
+        span(nn_lo, nn_hi),
+        span(ek_lo * 1e-6, ek_hi * 1e-6),
+        span(pk_lo, pk_hi),
+        pk_verdict,
+        sig(p.contact_potential_v.value),
+        span(qv_lo, qv_hi),
+        span(rq_lo, rq_hi),
+        span(
+            rq_lo * p.contact_potential_v.value.abs(),
+            rq_hi * p.contact_potential_v.value.abs()
         )
     ));
     let (cp_lo, cp_hi) = range(rows.iter().map(|r| r.contact_potential_n));
@@ -625,6 +735,40 @@ mod tests {
         assert!((r.bond_dmt - r.dmt_n / w).abs() < 1e-9);
         // conducting cores at the oxide gap attract much harder than point charges
         assert!(r.conducting_core_n["1e-5"] > 10.0 * r.coulomb_n["1e-5"]);
+    }
+
+    #[test]
+    fn conductor_pair_attracts_neutral_neighbours_and_holds_the_contact_potential() {
+        use dem::laws::conductors::{Film, SpherePair};
+        let (ga, plate) = powder("ga");
+        let r = row(&ga, &plate, 100e-6);
+        let c = &r.conductor;
+        // a charged conductor attracts a neutral one, far above any point-charge value
+        assert!(c.charged_neutral_n["1e-5"] < 0.0);
+        assert!(c.bipolar_n["1e-5"].abs() > 10.0 * r.coulomb_n["1e-5"]);
+        // the contact-potential charge leaves exactly V_c between the cores
+        let pair = SpherePair::with_films(
+            50e-6,
+            50e-6,
+            0.0,
+            Film {
+                thickness: ga.oxide_thickness_m.value,
+                permittivity: ga.oxide_permittivity.value,
+            },
+        );
+        let q = c.contact_potential_q_per_m * ga.mass(100e-6);
+        let v = pair.capacitance().potentials([q, -q]);
+        let vc = ga.contact_potential_v.value.abs();
+        assert!(((v[0] - v[1]) / vc - 1.0).abs() < 1e-9);
+        // needed q/m from the quadratic scaling reproduces the DMT pull-off
+        let qn = c.needed_q_per_m_bipolar * ga.mass(100e-6);
+        assert!((pair.force([qn, -qn]).abs() / r.dmt_n - 1.0).abs() < 1e-6);
+        // Peek's field at r = 50 µm is far above the bulk 3 MV/m
+        assert!(c.surface_field_limit_v_per_m > 5.0 * 3e6);
+        assert_eq!(
+            c.needed_bipolar_is_possible,
+            c.needed_q_per_m_bipolar <= c.surface_field_limit_q_per_m
+        );
     }
 
     #[test]

@@ -434,6 +434,11 @@ fn conclude(p: &Powder, rows: &[CohesionRow]) -> (String, Vec<String>) {
         .iter()
         .filter(|r| r.conductor.needed_bipolar_is_possible)
         .count();
+    // ratio of the DMT-matching ±q charge to the contact-potential charge; force ∝ q², so
+    // V_c would have to be this many times larger
+    let (rq_lo, rq_hi) = range(rows.iter().map(|r| {
+        r.conductor.needed_q_per_m_bipolar / r.conductor.contact_potential_q_per_m.max(1e-300)
+    }));
     let pk_verdict = match n_pk {
         0 => "above it at every diameter: impossible".to_string(),
         k if k == rows.len() => "below it at every diameter: physically possible, so the verdict rests on the charge a contact can deliver, not on breakdown".to_string(),

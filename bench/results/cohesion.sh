@@ -12,3 +12,16 @@ for args in "cohesion --powder ga" "cohesion --powder prep" "cohesion --powder g
   "$BIN" $args
   echo '```'
 done
+echo
+echo "Two conducting spheres (\`dem::laws::conductors\`):"
+for args in "electrostatics pair --radius-a 50e-6 --radius-b 50e-6 --gap 20e-9 --charge-a 1e-14 --charge-b 0" \
+            "electrostatics pair --radius-a 12.5e-6 --radius-b 90e-6 --gap 1e-6 --charge-a 1e-14 --charge-b 1e-15" \
+            "electrostatics pair --radius-a 50e-6 --radius-b 50e-6 --gap 0 --charge-a 1e-14 --charge-b -1e-14 --film-thickness 18.9e-9 --film-permittivity 12"; do
+  echo
+  echo "\`tribospread $args\`:"
+  echo
+  echo '```text'
+  # shellcheck disable=SC2086
+  "$BIN" $args
+  echo '```'
+done

@@ -73,13 +73,10 @@ fn every_measurement_is_computed_and_finite() {
     assert!((sum - 1.0).abs() < 1e-9, "regime fractions sum to {sum}");
     let r = num(v, "fc90_mass_flow_correlation");
     assert!((-1.0..=1.0).contains(&r));
-    // The softened modulus is stated with its consequences; nothing about shapes is missing.
+    // The softened modulus is stated with its consequences; the shapes are the powder's clumps.
     assert!(v["softening"][0].as_str().unwrap().contains("softened"));
-    assert!(!v["missing"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|m| m.as_str().unwrap().contains("clumps")));
+    let shapes = v["setup"]["shape_distribution"].as_str().unwrap();
+    assert!(shapes.contains("multi-sphere clumps"), "{shapes}");
     // PREP's shape distribution (data/powders/prep.toml) holds elongated clumps: more spheres
     // than bodies, and an elongated share near its 8 %
     assert!(num(v, "n_spheres") > num(v, "n_particles"));

@@ -62,15 +62,14 @@ fn charged() -> &'static (Value, PathBuf) {
 fn contact_charging_gives_a_charge_distribution_whose_budget_closes() {
     let (v, out) = charged();
     assert_eq!(v["electrostatics"], "on");
-    // the engine's stages are on: nothing about electrostatics is "missing"
-    assert!(!v["missing"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|m| m.as_str().unwrap().contains("electrostatics")));
     let c = &v["charge_q_per_m"];
     assert_eq!(c["histogram_counts"].as_array().unwrap().len(), 40);
     let e = &v["electrostatics_detail"];
+    // the engine's field stage ran: its far field was recomputed during the run
+    assert!(
+        num(e, "field_updates") > 0.0,
+        "field stage never updated: {e}"
+    );
     let q = &e["q_per_m_C_per_kg"];
     assert_eq!(num(q, "n") as u64, num(v, "n_particles") as u64);
     assert!(num(q, "sd") > 0.0, "charge distribution is zero: {q}");

@@ -288,9 +288,6 @@ fn print_table(r: &spread::SpreadResult, s: &serde_json::Value) {
         "mass balance: inserted {} = bed {} + pile {} + lost {}",
         mb.inserted, mb.bed, mb.pile, mb.lost
     );
-    for m in &r.missing {
-        println!("missing: {m}");
-    }
     for m in &r.softening {
         println!("note: {m}");
     }

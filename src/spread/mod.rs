@@ -9,48 +9,66 @@
 //! - every wall with its Table 2 friction (particle–steel, particle–glass); restitution, rolling
 //!   friction and surface energy of the walls taken equal to the particle–particle values
 //!   (the paper gives only the wall friction: stated in the output);
-//! - the pile: spheres inserted without overlaps in a box in front of the blade (random
-//!   sequential addition, seeded) and settled under gravity with the gap closed (the blade
-//!   reaching the plate), then the gap opens and the blade travels `travel_m`: the deposition
-//!   zone; the bed is measured in a window that leaves out `window_start_frac` of the travel
-//!   at the start and `window_end_frac` at the end;
 //! - the modulus is softened (`sim_youngs_modulus_pa`): the time step grows as E^(−1/2)
 //!   (Rayleigh time) and contacts last longer (Hertz t_c ∝ E^(−2/5)) with larger overlaps
 //!   (δ ∝ E^(−2/3) at a given force); DMT pull-off does not depend on E, so cohesion is not
 //!   softened, but a softer contact takes more elastic energy to break: the output states the
 //!   values and these consequences.
 //!
-//! **Run**: settle → spread (sampling every `sample_interval_s`: RoI-v mass flow and velocity
-//! profile, RoI-f contact forces, the PIV-like parcel grid next to the glass wall at y = 0,
-//! side-view frames) → blade stops, the bed relaxes → bed measurements (packing eq 3, spread
-//! over sub-windows, height map, Sa, pores), pile measurements (avalanche angle by edge
-//! tracing), agglomerates, regime classification by `piv::regime`, mass balance.
+//! **The run: phases over one [`run::RunState`]**, in this order ([`run_with`] calls them):
+//! 1. **insertion** ([`run::insertion`]): `pile_particles` diameters drawn from the size
+//!    distribution (seeded), a shape class per body, the bodies rained without overlaps into
+//!    the box in front of the blade (`powder`);
+//! 2. **set-up** ([`run::set_up`]): the world built once from the scenario and the pile
+//!    (materials, plate, the blade down to the plate so the gap is closed, glass sides,
+//!    capillary bridges, the charge and field stages), or the checkpoint's state when resuming;
+//!    the geometry and step counts resolved once ([`run::Layout`]);
+//! 3. **settle** ([`run::RunState::settle`]): `settle_time_s` under gravity with the gap
+//!    closed, then the settled pile's angle (edge tracing);
+//! 4. **spread** ([`run::RunState::spread`]): the gap opens, the blade travels `travel_m` at the
+//!    blade speed (the deposition zone); the recorders ([`recorders`]) are attached at its
+//!    start and called after each of its steps: every `sample_interval_s` the mass flow and
+//!    velocity profile through RoI-v, the contact forces in RoI-f with the time series, the
+//!    parcel grid next to the glass wall at y = 0 and the camera frames; every frame
+//!    (`frames` per travel, and at the last step) the avalanche angle, the side view and the
+//!    VTK frames; at the last step the state at the end of the travel;
+//! 5. **relax** ([`run::RunState::relax`]): the blade stops, the bed relaxes for
+//!    max(√(2H/g), 2 ms);
+//! 6. **measure** ([`run::RunState::measure`], [`measurements`]): the bed in a window that
+//!    leaves out `window_start_frac` of the travel at the start and `window_end_frac` at the
+//!    end (packing eq 3, its spread over sub-windows, height map, Sa, pores, orientation), the
+//!    agglomerates at the end of the travel, the avalanche angle over the second half of the
+//!    frames, regimes by `piv::regime`, the charge distribution, the mass balance;
+//! 7. **report** ([`run::RunState::report`]): the [`SpreadResult`] with the statements about
+//!    the softened modulus; `report` writes it out.
 //!
-//! What the engine does not have yet is listed in [`SpreadResult::missing`] and in the JSON.
+//! The engine is stepped in one place ([`run::RunState::advance`]), which also writes the
+//! checkpoints of [`resume`] (world, recorders, phase and step).
 
 pub mod config;
 pub mod electrostatics;
+pub mod measurements;
 pub mod plot;
 pub mod powder;
+pub mod recorders;
 pub mod report;
 pub mod resume;
+pub mod run;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use dem::measure::{self, Aabb, Contact, Snapshot};
+use dem::measure::{self, Contact, Snapshot};
 use dem::prelude::*;
 use serde::Serialize;
 
 pub use config::{CapillarySpec, ChargeSpec, Electrostatics, Scale, Sides, SpreadSpec};
 pub use resume::CheckpointPlan;
-
-use resume::{Phase, Recorders, Saver};
+pub use run::Phase;
 
 /// Where a run is, for a progress display.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
-    /// "settle", "spread" or "relax".
+    /// The phase's name ([`Phase::name`]): "settle", "spread", "relax" or "measure".
     pub phase: &'static str,
     /// Simulated time so far (s).
     pub sim_time_s: f64,
@@ -152,8 +170,6 @@ pub struct SpreadResult {
     pub electrostatics: Option<electrostatics::ElectrostaticsReport>,
     /// Mass balance at the end.
     pub mass_balance: MassBalance,
-    /// What the engine lacks for this scenario.
-    pub missing: Vec<String>,
     /// Statements about the softened modulus.
     pub softening: Vec<String>,
     /// Wall time (s).
@@ -175,18 +191,9 @@ pub struct SpreadResult {
     pub theta_points: Vec<[f64; 3]>,
 }
 
-/// Blade geometry: rear face x at t = 0 of the spreading phase, thickness, top.
-#[derive(Debug, Clone, Copy)]
-struct BladeGeom {
-    x_rear0: f64,
-    thickness: f64,
-    top: f64,
-    width: f64,
-}
-
 /// A particle state copied out of the engine for measurements.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub(crate) struct Frame {
+pub struct Frame {
     time: f64,
     x: Vec<[f64; 3]>,
     v: Vec<[f64; 3]>,
@@ -280,702 +287,19 @@ pub fn run(
     run_with(spec, &opts, progress)
 }
 
-/// Camera frames of the slab next to the glass wall, as `piv` reads them: fixed in the machine
-/// frame, 5 µm/px, one frame per measurement sample (Δt = the sample interval).
-struct Renderer {
-    dir: PathBuf,
-    camera: piv::render::Camera,
-    first: u64,
-    last: u64,
-    written: usize,
-    slab: f64,
-}
-
-impl Renderer {
-    fn frame(&mut self, k_sample: u64, fr: &Frame) -> Result<(), String> {
-        if k_sample < self.first || k_sample > self.last {
-            return Ok(());
-        }
-        let sel: Vec<usize> = (0..fr.x.len())
-            .filter(|&i| fr.x[i][1] < self.slab)
-            .collect();
-        let x: Vec<f64> = sel.iter().map(|&i| fr.x[i][0]).collect();
-        let z: Vec<f64> = sel.iter().map(|&i| fr.x[i][2]).collect();
-        let r: Vec<f64> = sel.iter().map(|&i| fr.r[i]).collect();
-        let d: Vec<f64> = sel.iter().map(|&i| fr.x[i][1]).collect();
-        let slice = piv::render::ParticleSlice {
-            x: &x,
-            z: &z,
-            radius: &r,
-            brightness: None,
-            depth: Some(&d),
-        };
-        let mut cam = self.camera;
-        cam.seed = self.camera.seed + self.written as u64;
-        let img = piv::render::render_frame(&slice, &cam).map_err(|e| e.to_string())?;
-        let path = self.dir.join(format!("frame_{:05}.png", self.written));
-        img.save(&path, false).map_err(|e| e.to_string())?;
-        // Hook for `tribospread piv --compare-sim` (owner of this hook: piv/): the rendered
-        // particles with their velocities beside the frame (`frame_NNNNN.csv`).
-        let vx: Vec<f64> = sel.iter().map(|&i| fr.v[i][0]).collect();
-        let vz: Vec<f64> = sel.iter().map(|&i| fr.v[i][2]).collect();
-        piv::render::write_particle_table(&path.with_extension("csv"), &slice, &vx, &vz)
-            .map_err(|e| e.to_string())?;
-        self.written += 1;
-        Ok(())
-    }
-}
-
-/// Runs the scenario with optional outputs (see [`RunOptions`]).
+/// Runs the scenario with optional outputs (see [`RunOptions`]): the phases of [`run`] in
+/// order over one [`run::RunState`].
 pub fn run_with(
     spec: &SpreadSpec,
     opts: &RunOptions,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(SpreadResult, Vec<plot::SideFrame>), String> {
-    let out = opts.vtk_dir.as_deref();
-    let started = Instant::now();
     spec.validate()?;
-    let g = spec.geometry();
-    let p = &spec.powder;
-    let q = &spec.process;
-    let m = &spec.measure;
-    let missing: Vec<String> = Vec::new();
-    let es_on = spec.electrostatics == Electrostatics::On;
-    let mut resumed = match &opts.checkpoint {
-        Some(plan) if plan.resume => Some(resume::load(&plan.path, spec)?),
-        _ => None,
-    };
-    let mut saver = Saver::new(opts.checkpoint.clone(), resume::fingerprint(spec)?);
-    let wall_before = resumed.as_ref().map_or(0.0, |r| r.wall_s);
-
-    // Sizes and insertion.
-    let (diam, size_source) =
-        powder::sample_diameters(&p.size, g.pile_particles, g.min_diameter_m, spec.seed)?;
-    let x_rear0 = 0.5e-3;
-    let x_front0 = x_rear0 + q.blade_thickness_m;
-    let ins_lo = [x_front0 + 1e-6, 0.0, 0.0];
-    let ins_hi = [x_front0 + g.pile_length_m, g.width_m, g.pile_height_m];
-    let shapes = powder::shapes(&p.shape, p.elongated_fraction)?;
-    let (ins, ins_top) = powder::insert_bodies(&diam, &shapes, ins_lo, ins_hi, spec.seed)?;
-    let n_elongated = ins
-        .bodies
-        .iter()
-        .filter(|b| shapes.elongated.get(b.template).copied().unwrap_or(false))
-        .count();
-    let blade = BladeGeom {
-        x_rear0,
-        thickness: q.blade_thickness_m,
-        top: ins_top * 1.3 + 1e-3,
-        width: g.width_m,
-    };
-    let x_hi = x_front0 + g.travel_m + 3.0 * g.pile_length_m + 2e-3;
-    let z_hi = (ins_top + 1e-3).max(blade.top + 1e-3);
-    let periodic = q.sides == Sides::Periodic;
-    let domain = Domain {
-        lo: [0.0, 0.0, -1e-3],
-        hi: [x_hi, g.width_m, z_hi],
-        periodic: [false, periodic, false],
-    };
-
-    let mut b = WorldBuilder::new(domain.clone());
-    let particle = b.material(
-        Material::new("powder", p.density_kg_m3, p.youngs_modulus_pa, p.poisson)
-            .softened(g.sim_youngs_modulus_pa),
-    );
-    // Walls get the particles' softened modulus: softening glass (5.3 GPa) by the particles'
-    // factor would make it 36x softer than the powder and let spheres sink into it.
-    let steel_soft = g.sim_youngs_modulus_pa;
-    let glass_soft = g.sim_youngs_modulus_pa;
-    let steel = b.material(
-        Material::new(
-            "stainless steel",
-            q.steel_density_kg_m3,
-            q.steel_youngs_modulus_pa,
-            q.steel_poisson,
-        )
-        .softened(steel_soft),
-    );
-    let glass = b.material(
-        Material::new(
-            "optical glass",
-            q.glass_density_kg_m3,
-            q.glass_youngs_modulus_pa,
-            q.glass_poisson,
-        )
-        .softened(glass_soft),
-    );
-    let pp = PairProps {
-        restitution: p.restitution,
-        sliding_friction: p.sliding_friction,
-        rolling_friction: p.rolling_friction,
-        surface_energy: p.surface_energy_j_m2,
-    };
-    b.pair(particle, particle, pp);
-    b.pair(
-        particle,
-        steel,
-        PairProps {
-            sliding_friction: p.friction_steel,
-            ..pp
-        },
-    );
-    b.pair(
-        particle,
-        glass,
-        PairProps {
-            sliding_friction: p.friction_glass,
-            ..pp
-        },
-    );
-    b.default_pair(pp);
-    b.insertion(particle, &ins, &shapes.templates);
-    b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
-    // Settling: the gate is closed (blade down to the plate), blade at rest.
-    b.wall(Wall::blade(
-        "blade",
-        [blade.x_rear0, -1e-3, 0.0],
-        [x_front0, blade.width + 1e-3, blade.top],
-        [0.0; 3],
-        steel,
-    ));
-    if !periodic {
-        b.wall(Wall::plane("glass y=0", [0.0; 3], [0.0, 1.0, 0.0], glass));
-        b.wall(Wall::plane(
-            "glass y=W",
-            [0.0, g.width_m, 0.0],
-            [0.0, -1.0, 0.0],
-            glass,
-        ));
-    }
-    let cap = &spec.capillary;
-    if cap.relative_humidity > 0.0 {
-        let mut model = dem::contact::ContactModel::default();
-        model.extra.capillary = Some(dem::contact::capillary::Capillary {
-            relative_humidity: cap.relative_humidity,
-            contact_angle_rad: cap.contact_angle_deg.to_radians(),
-            asperity_m: cap.asperity_m,
-            ..dem::contact::capillary::Capillary::default()
-        });
-        b.model(model);
-    }
-    let mut world = b.build()?;
-    let blade_index = 1;
-    let n = world.body_count();
-    let n_spheres = world.spheres.len();
-    let inserted_kg: f64 = world.spheres.mass.iter().sum();
-    let mut electro;
-    let (phase0, k0) = match resumed.as_mut() {
-        Some(r) => {
-            world = dem::checkpoint::from_bytes(&r.world).map_err(|e| {
-                let path = opts
-                    .checkpoint
-                    .as_ref()
-                    .map(|p| p.path.display().to_string());
-                format!("{}: {e}", path.unwrap_or_default())
-            })?;
-            electro = r.setup.take();
-            (r.phase, r.k)
-        }
-        None => {
-            electro = if es_on {
-                Some(electrostatics::enable(&mut world, spec)?)
-            } else {
-                None
-            };
-            (Phase::Settle, 0)
-        }
-    };
-    let dt = world.dt;
-
-    let spread_s = g.travel_m / q.blade_speed_m_s;
-    let relax_s = (2.0 * q.gap_m / 9.81).sqrt().max(2e-3);
-    let total = g.settle_time_s + spread_s + relax_s;
-    let tick = (total / 200.0).max(dt);
-    let mut next_tick = 0.0;
-    let mut report = |world: &World, phase: &'static str, progress: &mut dyn FnMut(Progress)| {
-        if world.time >= next_tick {
-            next_tick = world.time + tick;
-            progress(Progress {
-                phase,
-                sim_time_s: world.time,
-                sim_total_s: total,
-                wall_s: wall_before + started.elapsed().as_secs_f64(),
-            });
-        }
-    };
-    let wall = || wall_before + started.elapsed().as_secs_f64();
-
-    // Phase 1: settle.
-    let settle_steps = (g.settle_time_s / dt).ceil() as u64;
-    if phase0 == Phase::Settle {
-        for k in k0 + 1..=settle_steps {
-            world.step().map_err(|e| unstable(&world, e, blade_index))?;
-            report(&world, "settle", progress);
-            if saver.due() {
-                saver.save_run(Phase::Settle, k, wall(), &world, &electro, None)?;
-            }
-        }
-    }
-    let periodic_y = if periodic {
-        Some([0.0, g.width_m])
-    } else {
-        None
-    };
-    let vb = q.blade_speed_m_s;
-    let sample_every = ((g.sample_interval_s / dt).round() as u64).max(1);
-    let sample_dt = sample_every as f64 * dt;
-    let mut rec = match resumed.as_mut().and_then(|r| r.rec.take()) {
-        Some(r) => r,
-        None => {
-            let settled = Frame::of(&world, false);
-            let settled_angle = {
-                let s = settled.snapshot(periodic_y, false);
-                let mut ap = measure::avalanche::AvalancheParams::new(
-                    [x_front0, x_hi],
-                    m.avalanche_column_m,
-                    0.0,
-                );
-                ap.face = measure::avalanche::Face::PlusX;
-                measure::avalanche::avalanche_angle(&s, &ap).angle_deg
-            };
-            // Phase 2: spread. Open the gap and move the blade from x_rear0 at time t_s.
-            let t_s = world.time;
-            set_blade(&mut world, blade_index, &blade, q.gap_m, vb, t_s);
-            if let Some(setup) = electro.as_mut() {
-                electrostatics::start_blade_images(&mut world, setup)?;
-            }
-            let pile_extent = g.pile_length_m * 1.5;
-            let piv_nx = (pile_extent / m.piv_cell_m).ceil() as usize;
-            let piv_nz = ((g.pile_height_m * 1.2) / m.piv_cell_m).ceil() as usize;
-            Recorders {
-                t_s,
-                settled_angle,
-                flow: measure::flow::MassFlowRecorder::new(
-                    t_s,
-                    m.mass_flow_bin_s,
-                    sample_dt,
-                    m.profile_dz_m,
-                    20_000,
-                ),
-                force: measure::force::ContactForceRecorder::new(false),
-                parcels: measure::parcels::ParcelRecorder::new(
-                    [0.0, m.piv_slab_m],
-                    [0.0, 0.0],
-                    [m.piv_cell_m, m.piv_cell_m],
-                    [piv_nx, piv_nz],
-                    m.piv_min_samples,
-                ),
-                side_frames: Vec::new(),
-                avalanche_frames: Vec::new(),
-                series: Vec::new(),
-                vtk: out.map(|d| dem::output::VtkSeries::new(d, "spread")),
-                last_frame: None,
-                pile_force_ratio: None,
-                rendered: 0,
-                t_end: None,
-            }
-        }
-    };
-    let t_s = rec.t_s;
-    let blade_rear = |t: f64| blade.x_rear0 + vb * (t - t_s).max(0.0);
-    let spread_steps = (spread_s / dt).ceil() as u64;
-    let mut renderer = match &opts.render_dir {
-        None => None,
-        Some(dir) => {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-            let n_samples = spread_steps / sample_every;
-            let count = opts.render_count.max(2) as u64;
-            let first = (n_samples / 2).saturating_sub(count / 2).max(1);
-            let last = first + count - 1;
-            let t_mid = t_s + first as f64 * sample_dt;
-            let xf_mid = blade_rear(t_mid) + blade.thickness;
-            let s = 5e-6;
-            let (x0, x1) = (xf_mid - 0.5e-3, xf_mid + g.pile_length_m * 1.5);
-            let z1 = g.pile_height_m * 1.3;
-            let mut camera = piv::render::Camera::new(
-                s,
-                ((x1 - x0) / s).ceil() as usize,
-                (z1 / s).ceil() as usize,
-            );
-            camera.origin_x = x0;
-            camera.origin_z = z1;
-            camera.seed = spec.seed;
-            let toml = format!(
-                "# Camera of the frames rendered by `tribospread spread --render-frames` (piv::render).\n\
-                 um_per_px = {}\ndt_s = {:e}\norigin_x_m = {:e}\norigin_z_m = {:e}\nwidth_px = {}\nheight_px = {}\n\
-                 slab_m = {:e}   # spheres with centre y below this, seen through the glass at y = 0\n\
-                 blade_speed_m_s = {}\nfirst_frame_t_s = {:e}\n",
-                s * 1e6, sample_dt, x0, z1, camera.width, camera.height, m.piv_slab_m, vb, t_mid
-            );
-            let p = dir.join("camera.toml");
-            std::fs::write(&p, toml).map_err(|e| format!("{}: {e}", p.display()))?;
-            Some(Renderer {
-                dir: dir.clone(),
-                camera,
-                first,
-                last,
-                written: rec.rendered,
-                slab: m.piv_slab_m,
-            })
-        }
-    };
-    let n_frames = g.frames.max(1);
-    let frame_every = (spread_steps / n_frames as u64).max(1);
-    let k_spread0 = match phase0 {
-        Phase::Settle => 0,
-        Phase::Spread => k0,
-        Phase::Relax => spread_steps,
-    };
-    for k in k_spread0 + 1..=spread_steps {
-        world.step().map_err(|e| unstable(&world, e, blade_index))?;
-        report(&world, "spread", progress);
-        let is_frame = k % frame_every == 0 || k == spread_steps;
-        if k % sample_every == 0 || is_frame {
-            let fr = Frame::of(&world, true);
-            let snap = fr.snapshot(periodic_y, es_on);
-            let xr = blade_rear(world.time);
-            let xf = xr + blade.thickness;
-            let roi_v = Aabb::new([xr, -1.0, 0.0], [xf, 1.0, q.gap_m]);
-            let roi_f = Aabb::new(
-                [xf, -1.0, 0.0],
-                [xf + m.roi_f_length_m, 1.0, m.roi_f_height_m],
-            );
-            if k % sample_every == 0 {
-                rec.flow.record(&snap, &roi_v, vb, 0.0);
-                let fs = rec.force.record(&snap, &roi_f);
-                rec.parcels.record(&snap, xf, 0.0);
-                let ke: f64 = (0..fr.x.len())
-                    .map(|i| {
-                        0.5 * fr.m[i]
-                            * (fr.v[i][0].powi(2) + fr.v[i][1].powi(2) + fr.v[i][2].powi(2))
-                    })
-                    .sum();
-                rec.series
-                    .push([world.time, xf, ke, fs.n as f64, fs.mean_n, fs.p90_n]);
-                if let Some(rd) = renderer.as_mut() {
-                    rd.frame(k / sample_every, &fr)?;
-                    rec.rendered = rd.written;
-                }
-            }
-            if is_frame {
-                let mut ap =
-                    measure::avalanche::AvalancheParams::new([xf, x_hi], m.avalanche_column_m, 0.0);
-                ap.face = measure::avalanche::Face::PlusX;
-                let a = measure::avalanche::avalanche_angle(&snap, &ap);
-                rec.avalanche_frames.push((world.time - t_s, a.angle_deg));
-                rec.side_frames.push(plot::SideFrame::from_snapshot(
-                    &snap,
-                    xr,
-                    blade.thickness,
-                    q.gap_m,
-                    blade.top,
-                ));
-                if let Some(v) = rec.vtk.as_mut() {
-                    v.write(&world)?;
-                }
-                if k == spread_steps {
-                    if es_on {
-                        rec.pile_force_ratio = Some(electrostatics::force_ratio_in_pile(
-                            &world,
-                            xf,
-                            p.surface_energy_j_m2,
-                        ));
-                    }
-                    rec.last_frame = Some(fr);
-                }
-            }
-        }
-        if saver.due() {
-            saver.save_run(Phase::Spread, k, wall(), &world, &electro, Some(&rec))?;
-        }
-    }
-
-    // Phase 3: the blade stops; the bed relaxes.
-    let t_end = match rec.t_end {
-        Some(t) => t,
-        None => {
-            let t = world.time;
-            stop_blade(&mut world, blade_index, blade_rear(t), &blade, q.gap_m);
-            rec.t_end = Some(t);
-            t
-        }
-    };
-    let x_rear_end = blade_rear(t_end);
-    let relax_steps = (relax_s / dt).ceil() as u64;
-    let k_relax0 = if phase0 == Phase::Relax { k0 } else { 0 };
-    for k in k_relax0 + 1..=relax_steps {
-        world.step().map_err(|e| unstable(&world, e, blade_index))?;
-        report(&world, "relax", progress);
-        if saver.due() {
-            saver.save_run(Phase::Relax, k, wall(), &world, &electro, Some(&rec))?;
-        }
-    }
-    let Recorders {
-        settled_angle,
-        flow,
-        force,
-        parcels,
-        side_frames,
-        avalanche_frames,
-        series,
-        last_frame,
-        pile_force_ratio,
-        ..
-    } = rec;
-    let end_frame = last_frame.unwrap_or_else(|| Frame::of(&world, true));
-    progress(Progress {
-        phase: "measure",
-        sim_time_s: world.time,
-        sim_total_s: total,
-        wall_s: wall(),
-    });
-    let fin = Frame::of(&world, true);
-    let fsnap = fin.snapshot(periodic_y, spec.electrostatics == Electrostatics::On);
-
-    // Bed measurements.
-    let travel = x_rear_end - blade.x_rear0;
-    let wx = [
-        blade.x_rear0 + m.window_start_frac * travel,
-        x_rear_end - m.window_end_frac * travel,
-    ];
-    let window = measure::packing::PackingWindow {
-        x: wx,
-        y: [0.0, g.width_m],
-        floor_z: 0.0,
-        layer_thickness: q.gap_m,
-        top_z: None,
-    };
-    let packing = measure::packing::packing_density(&fsnap, &window, p.density_kg_m3);
-    let packing_spread =
-        measure::packing::packing_spread(&fsnap, &window, p.density_kg_m3, m.subwindows, 1);
-    let hmap = measure::surface::height_map(&fsnap, wx, [0.0, g.width_m], m.height_cell_m, 0.0);
-    let pores = measure::surface::pores(&hmap, m.pore_depth_m, m.pore_min_cells);
-    let bed_orientation = measure::orientation::orientation(
-        &fsnap,
-        &measure::Aabb {
-            min: [wx[0], 0.0, f64::NEG_INFINITY],
-            max: [wx[1], g.width_m, f64::INFINITY],
-        },
-        ORIENTATION_ANISOTROPY,
-    );
-
-    // Pile and cohesion at the end of the travel.
-    let esnap = end_frame.snapshot(periodic_y, false);
-    let agglomerates = measure::agglomerate::agglomerates(&esnap, m.bond_threshold_n, 10);
-    let charge = if es_on {
-        let qmax = (0..fin.x.len())
-            .map(|i| (fin.q[i] / fin.m[i]).abs())
-            .filter(|v| v.is_finite())
-            .fold(0.0f64, f64::max);
-        let h = if qmax > 0.0 { qmax * 1.0001 } else { 1e-9 };
-        measure::agglomerate::charge_distribution(&fsnap, -h, h, 40)
-    } else {
-        None
-    };
-
-    // Flow, force, regimes.
-    let mass_flow = flow.summary();
-    let fc90_bins = force.fc90_per_bin(t_s, m.mass_flow_bin_s, mass_flow.mass_per_bin_kg.len());
-    let fc90_massflow_r = measure::force::correlation(&fc90_bins, &mass_flow.mass_per_bin_kg);
-    let grid = parcels.grid();
-    let pg = piv::regime::VelocityGrid {
-        nx: grid.nx,
-        nz: grid.nz,
-        x0: grid.x0 + 0.5 * grid.dx,
-        z0: grid.z0 + 0.5 * grid.dz,
-        dx: grid.dx,
-        dz: grid.dz,
-        vx: grid.vx.clone(),
-        vz: grid.vz.clone(),
-        valid: grid.valid.clone(),
-    };
-    let settings = piv::regime::RegimeSettings {
-        blade_direction: 1.0,
-        remove_mean_x: true,
-        align_half_angle_deg: m.regime_align_half_angle_deg,
-        deposition_half_angle_deg: m.regime_deposition_half_angle_deg,
-        min_coherence: m.regime_min_coherence,
-        still_fraction: m.regime_still_fraction,
-    };
-    let regimes = piv::regime::classify(&pg, &settings).map_err(|e| e.to_string())?;
-    let half = avalanche_frames.len() / 2;
-    let late: Vec<f64> = avalanche_frames[half..]
-        .iter()
-        .filter_map(|(_, a)| *a)
-        .collect();
-    let avalanche_deg = measure::stats::mean(&late);
-
-    // Mass balance, per body (a clump by its centre of mass; lost when any member is out).
-    let nb = fin.n_bodies;
-    let (mut b_m, mut b_x, mut b_in) = (vec![0.0; nb], vec![0.0; nb], vec![true; nb]);
-    for i in 0..fin.x.len() {
-        let x = fin.x[i];
-        let inside = x.iter().all(|c| c.is_finite())
-            && x[0] >= domain.lo[0]
-            && x[0] <= domain.hi[0]
-            && x[1] >= domain.lo[1] - 1e-9
-            && x[1] <= domain.hi[1] + 1e-9
-            && x[2] >= -fin.r[i]
-            && x[2] <= domain.hi[2];
-        let k = fin.body[i];
-        b_m[k] += fin.m[i];
-        b_x[k] += fin.m[i] * x[0];
-        b_in[k] &= inside;
-    }
-    let (mut bed, mut pile, mut lost) = (0usize, 0usize, 0usize);
-    let (mut bed_kg, mut pile_kg, mut lost_kg) = (0.0, 0.0, 0.0);
-    for k in 0..nb {
-        let xc = if b_m[k] > 0.0 {
-            b_x[k] / b_m[k]
-        } else {
-            f64::NAN
-        };
-        if !b_in[k] || !xc.is_finite() {
-            lost += 1;
-            lost_kg += b_m[k];
-        } else if xc < x_rear_end {
-            bed += 1;
-            bed_kg += b_m[k];
-        } else {
-            pile += 1;
-            pile_kg += b_m[k];
-        }
-    }
-    let present_kg: f64 = fin.m.iter().sum();
-    let missing_n = n.saturating_sub(nb);
-    lost += missing_n;
-    lost_kg += (inserted_kg - present_kg).max(0.0);
-
-    let electrostatics = electro.map(|setup| {
-        electrostatics::report(
-            setup,
-            &world,
-            &fin.q,
-            &fin.m,
-            &fin.x,
-            &fin.body,
-            x_rear_end,
-            inserted_kg,
-            pile_force_ratio.unwrap_or_default(),
-        )
-    });
-    let e_sim = g.sim_youngs_modulus_pa;
-    let softening = vec![
-        format!(
-            "Young's modulus softened from {:.3e} Pa (physical) to {:.3e} Pa (contacts), factor {:.0}; the steel and glass walls take the same softened modulus (their physical moduli 203 GPa and 5.3 GPa are kept for nothing else)",
-            p.youngs_modulus_pa,
-            e_sim,
-            p.youngs_modulus_pa / e_sim
-        ),
-        format!("time step {:.3e} s (0.2 x the Rayleigh time of the smallest particle at the softened modulus)", dt),
-        format!(
-            "consequences: contacts last {:.1}x longer and overlap {:.1}x more at the same force than with the physical modulus; \
-             DMT pull-off 4*pi*gamma*R* does not depend on E, so cohesion is not softened, but breaking a soft contact takes more \
-             elastic work; impact-driven behaviour (free fall into the gap, force arches) is damped differently",
-            (p.youngs_modulus_pa / e_sim).powf(0.4),
-            (p.youngs_modulus_pa / e_sim).powf(2.0 / 3.0)
-        ),
-        "wall restitution, rolling friction and surface energy: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into(),
-    ];
-
-    let result = SpreadResult {
-        spec: spec.clone(),
-        domain: g,
-        size_source,
-        n_particles: n,
-        n_spheres,
-        n_elongated,
-        shape_source: shapes.description.clone(),
-        dt_s: dt,
-        settle_s: g.settle_time_s,
-        spread_s,
-        relax_s,
-        window_x_m: wx,
-        packing,
-        packing_spread,
-        height_cell_m: hmap.cell,
-        sa_m: hmap.sa(),
-        sq_m: hmap.sq(),
-        pores,
-        profile: flow.profile(),
-        theta_counts: flow.theta_histogram().counts.clone(),
-        theta_points: flow.points().to_vec(),
-        mass_flow_series: flow.series(),
-        mass_flow,
-        force: force.summary(),
-        fc90_massflow_r,
-        avalanche_deg,
-        avalanche_frames_deg: avalanche_frames.iter().map(|(_, a)| *a).collect(),
-        settled_angle_deg: settled_angle,
-        regimes,
-        agglomerates,
-        bed_orientation,
-        charge,
-        electrostatics,
-        mass_balance: MassBalance {
-            inserted: n,
-            bed,
-            pile,
-            lost,
-            inserted_kg,
-            bed_kg,
-            pile_kg,
-            lost_kg,
-        },
-        missing,
-        softening,
-        wall_time_s: wall(),
-        series,
-        parcels: grid,
-        height_map: hmap,
-    };
-    Ok((result, side_frames))
-}
-
-/// The engine's stability message, with where the particle is relative to the blade.
-fn unstable(world: &World, e: StabilityError, blade_index: usize) -> String {
-    let s = &world.spheres;
-    let Some(i) = s.id.iter().position(|&id| id == e.particle_id) else {
-        return e.to_string();
-    };
-    let x = s.x[i];
-    let mut msg = format!(
-        "{e} (at x = {:.3} mm, y = {:.3} mm, z = {:.3} mm",
-        x[0] * 1e3,
-        x[1] * 1e3,
-        x[2] * 1e3
-    );
-    if let Some(dem::walls::WallShape::Blade(b)) = world.walls.get(blade_index).map(|w| &w.shape) {
-        let lo = b.lo[0] + b.velocity[0] * world.time;
-        msg.push_str(&format!(
-            "; blade rear face at x = {:.3} mm, lower edge z = {:.3} mm",
-            lo * 1e3,
-            b.lo[2] * 1e3
-        ));
-    }
-    msg.push_str(&format!(", t = {:.2} ms)", world.time * 1e3));
-    msg
-}
-
-/// Opens the gap and starts the blade: rear face at `blade.x_rear0` at time `t_s`.
-fn set_blade(world: &mut World, k: usize, blade: &BladeGeom, gap: f64, vb: f64, t_s: f64) {
-    if let dem::walls::WallShape::Blade(b) = &mut world.walls[k].shape {
-        // The engine moves a blade as lo + v t from t = 0.
-        b.lo = [blade.x_rear0 - vb * t_s, -1e-3, gap];
-        b.hi = [
-            blade.x_rear0 + blade.thickness - vb * t_s,
-            blade.width + 1e-3,
-            blade.top,
-        ];
-        b.velocity = [vb, 0.0, 0.0];
-    }
-}
-
-/// Stops the blade with its rear face at `x_rear`.
-fn stop_blade(world: &mut World, k: usize, x_rear: f64, blade: &BladeGeom, gap: f64) {
-    if let dem::walls::WallShape::Blade(b) = &mut world.walls[k].shape {
-        b.lo = [x_rear, -1e-3, gap];
-        b.hi = [x_rear + blade.thickness, blade.width + 1e-3, blade.top];
-        b.velocity = [0.0; 3];
-    }
+    let pile = run::insertion(spec)?;
+    let mut state = run::set_up(spec, pile, opts)?;
+    state.settle(progress)?;
+    state.spread(progress)?;
+    state.relax(progress)?;
+    let measured = state.measure(progress)?;
+    Ok(state.report(measured))
 }

@@ -158,7 +158,6 @@ pub fn summary(r: &SpreadResult) -> Value {
             "restitution": s.powder.restitution,
     });
     o["softening"] = json!(r.softening);
-    o["missing"] = json!(r.missing);
     o["paper"] = paper_values(s.preset.as_deref());
     o
 }

@@ -1,8 +1,10 @@
 //! Checkpoints of a spreading run, so that a killed run resumes and loses nothing.
 //!
-//! A checkpoint holds the engine's state (`dem::checkpoint`, bit-identical resume) and every
-//! recorder of the run (mass flow, contact force, parcels, side frames, avalanche angles, the
-//! time series, the VTK series), the phase (settle, spread, relax) and the step within it. It
+//! A checkpoint holds the engine's state (`dem::checkpoint`, bit-identical resume), every
+//! recorder of the run (`recorders::Recorders`: mass flow, contact force with the time series,
+//! parcels, camera frames, avalanche angles, side frames, the VTK series, the end of the
+//! travel), when the blade started and stopped with the settled pile's angle, the phase
+//! (settle, spread, relax) and the step within it. It
 //! is written atomically (a temporary file renamed over the old one) every `every_wall_s`
 //! seconds of wall time, after a complete step and its measurements, so that whichever
 //! checkpoint a run resumes from, the result equals the uninterrupted run's (tested by killing
@@ -14,15 +16,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dem::measure;
 use serde::{Deserialize, Serialize};
 
-use super::electrostatics::{ForceRatio, Setup};
-use super::plot::SideFrame;
-use super::{Frame, SpreadSpec};
+use super::electrostatics::Setup;
+use super::recorders::Recorders;
+use super::run::{BladeLog, Phase};
+use super::SpreadSpec;
 
 /// Format version of the checkpoint file; a file of another version is refused.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// Magic bytes at the start of a spreading checkpoint.
 const MAGIC: &[u8; 8] = b"TSSPREAD";
@@ -38,36 +40,6 @@ pub struct CheckpointPlan {
     pub resume: bool,
 }
 
-/// The phase a checkpoint was taken in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub(crate) enum Phase {
-    /// The pile settles with the gate closed.
-    Settle,
-    /// The blade travels.
-    Spread,
-    /// The blade has stopped; the bed relaxes.
-    Relax,
-}
-
-/// The recorders of the spreading phase (created when the blade starts).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub(crate) struct Recorders {
-    pub t_s: f64,
-    pub settled_angle: Option<f64>,
-    pub flow: measure::flow::MassFlowRecorder,
-    pub force: measure::force::ContactForceRecorder,
-    pub parcels: measure::parcels::ParcelRecorder,
-    pub side_frames: Vec<SideFrame>,
-    pub avalanche_frames: Vec<(f64, Option<f64>)>,
-    pub series: Vec<[f64; 6]>,
-    pub vtk: Option<dem::output::VtkSeries>,
-    pub last_frame: Option<Frame>,
-    pub pile_force_ratio: Option<ForceRatio>,
-    pub rendered: usize,
-    /// Time at which the blade stopped (set when the relax phase begins).
-    pub t_end: Option<f64>,
-}
-
 /// Everything a run needs to go on from where it was.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub(crate) struct Saved {
@@ -78,6 +50,7 @@ pub(crate) struct Saved {
     pub wall_s: f64,
     pub world: Vec<u8>,
     pub setup: Option<Setup>,
+    pub blade_log: BladeLog,
     pub rec: Option<Recorders>,
 }
 
@@ -134,6 +107,7 @@ impl Saver {
 
     /// Checkpoints the run after step `k` of `phase` (`rec`: the recorders, once the blade has
     /// started).
+    #[allow(clippy::too_many_arguments)]
     pub fn save_run(
         &mut self,
         phase: Phase,
@@ -141,6 +115,7 @@ impl Saver {
         wall_s: f64,
         world: &dem::prelude::World,
         setup: &Option<Setup>,
+        blade_log: BladeLog,
         rec: Option<&Recorders>,
     ) -> Result<(), String> {
         let saved = Saved {
@@ -150,6 +125,7 @@ impl Saver {
             wall_s,
             world: dem::checkpoint::to_bytes(world)?,
             setup: setup.clone(),
+            blade_log,
             rec: rec.cloned(),
         };
         self.save(&saved)

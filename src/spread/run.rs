@@ -1,0 +1,988 @@
+//! The phases of a spreading run over one [`RunState`]: insertion → set-up → settle → spread →
+//! relax → measure → report (the module doc of `spread` says what each does).
+//!
+//! The scenario crosses into the engine once, in [`set_up`]: the world is built from it there,
+//! and every later phase works on the world and on the geometry resolved once ([`Layout`]).
+//! The engine is stepped in one place, [`RunState::advance`], which the settle, spread and
+//! relax phases call; after each step of the spread phase it lets the attached recorders
+//! (`recorders`) record, and it checkpoints (`resume`) when one is due.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use dem::measure::{self, Snapshot};
+use dem::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::config::{Electrostatics, ResolvedDomain, Sides, SpreadSpec};
+use super::electrostatics::{self, Setup};
+use super::measurements::{self, Measured};
+use super::plot::SideFrame;
+use super::recorders::{self, Recorders, Sample};
+use super::resume::{self, Saved, Saver};
+use super::{powder, Frame, Progress, RunOptions, SpreadResult};
+
+/// Index of the blade among the world's walls (the plate is 0).
+pub(crate) const BLADE: usize = 1;
+
+/// Blade rear face x at the start of the spread phase (m).
+pub const BLADE_REAR0_M: f64 = 0.5e-3;
+
+/// The settle phase leaves the pile at rest: its translational kinetic energy below this fraction
+/// of its potential energy above the plate (checked by a test on a small pile).
+pub const SETTLED_KE_FRACTION: f64 = 1e-3;
+
+/// The phases of a run, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Phase {
+    /// Sizes and shapes drawn, bodies placed without overlaps in the box in front of the blade.
+    Insertion,
+    /// The world built: materials, walls, the inserted bodies, charge and field stages.
+    SetUp,
+    /// The pile settles under gravity with the gap closed.
+    Settle,
+    /// The gap opens and the blade travels; the recorders record.
+    Spread,
+    /// The blade has stopped; the bed relaxes.
+    Relax,
+    /// Bed, pile, flow and charge measured on the final state and the recorders.
+    Measure,
+    /// The result assembled with the statements about the run.
+    Report,
+}
+
+impl Phase {
+    /// Its name, as the progress display shows it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Insertion => "insertion",
+            Phase::SetUp => "set-up",
+            Phase::Settle => "settle",
+            Phase::Spread => "spread",
+            Phase::Relax => "relax",
+            Phase::Measure => "measure",
+            Phase::Report => "report",
+        }
+    }
+}
+
+/// Blade geometry: rear face x at the start of the spread phase, thickness, top, width (m).
+#[derive(Debug, Clone, Copy)]
+pub struct BladeGeom {
+    pub x_rear0: f64,
+    pub thickness: f64,
+    pub top: f64,
+    pub width: f64,
+}
+
+/// The pile as the insertion phase placed it.
+pub struct Pile {
+    /// Bodies and their member spheres.
+    pub insertion: dem::powder::insert::Insertion,
+    /// Top of the insertion box used (m).
+    pub top_m: f64,
+    /// The shape classes.
+    pub shapes: powder::Shapes,
+    /// The size distribution used.
+    pub size_source: String,
+    /// Bodies of an elongated class.
+    pub n_elongated: usize,
+    /// The insertion box (m).
+    pub box_lo: [f64; 3],
+    /// The insertion box (m).
+    pub box_hi: [f64; 3],
+}
+
+/// Phase 1, insertion: `pile_particles` diameters drawn from the size distribution, a shape
+/// class per body, the bodies rained without overlaps into the box in front of the blade.
+pub fn insertion(spec: &SpreadSpec) -> Result<Pile, String> {
+    let g = spec.geometry();
+    let p = &spec.powder;
+    let (diam, size_source) =
+        powder::sample_diameters(&p.size, g.pile_particles, g.min_diameter_m, spec.seed)?;
+    let x_front0 = BLADE_REAR0_M + spec.process.blade_thickness_m;
+    let box_lo = [x_front0 + 1e-6, 0.0, 0.0];
+    let box_hi = [x_front0 + g.pile_length_m, g.width_m, g.pile_height_m];
+    let shapes = powder::shapes(&p.shape, p.elongated_fraction)?;
+    let (insertion, top_m) = powder::insert_bodies(&diam, &shapes, box_lo, box_hi, spec.seed)?;
+    let n_elongated = insertion
+        .bodies
+        .iter()
+        .filter(|b| shapes.elongated.get(b.template).copied().unwrap_or(false))
+        .count();
+    Ok(Pile {
+        insertion,
+        top_m,
+        shapes,
+        size_source,
+        n_elongated,
+        box_lo,
+        box_hi,
+    })
+}
+
+/// The geometry and numbers of a run, resolved once from the scenario at set-up.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// The scale's geometry with the overrides.
+    pub g: ResolvedDomain,
+    /// The blade.
+    pub blade: BladeGeom,
+    /// Blade front face x at the start (m).
+    pub x_front0: f64,
+    /// The simulation box.
+    pub domain: Domain,
+    /// Periodic sides in y, for the measurements.
+    pub periodic_y: Option<[f64; 2]>,
+    /// Electrostatics on.
+    pub electrostatics: bool,
+    /// Time step (s).
+    pub dt: f64,
+    /// Simulated time of the spread phase (s).
+    pub spread_s: f64,
+    /// Simulated time of the relax phase (s).
+    pub relax_s: f64,
+    /// Steps of the settle, spread and relax phases.
+    pub settle_steps: u64,
+    pub spread_steps: u64,
+    pub relax_steps: u64,
+    /// Steps between measurement samples, and its time (s).
+    pub sample_every: u64,
+    pub sample_dt: f64,
+    /// Steps between frames (avalanche angle, side view, VTK).
+    pub frame_every: u64,
+}
+
+/// What the set-up counted: bodies, spheres and mass inserted, and the distributions used.
+#[derive(Debug, Clone)]
+pub struct Inserted {
+    pub bodies: usize,
+    pub spheres: usize,
+    pub kg: f64,
+    pub elongated: usize,
+    pub size_source: String,
+    pub shape_source: String,
+}
+
+/// When the blade started and stopped, and the settled pile's angle (measured at the end of
+/// the settle phase).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct BladeLog {
+    /// Simulated time at which the blade started (s).
+    pub started_s: Option<f64>,
+    /// Simulated time at which the blade stopped (s).
+    pub stopped_s: Option<f64>,
+    /// Angle of the settled pile before the blade moved (deg).
+    pub settled_angle_deg: Option<f64>,
+}
+
+/// Progress reports and wall time.
+struct Clock {
+    started: Instant,
+    wall_before: f64,
+    tick: f64,
+    next_tick: f64,
+    total_s: f64,
+}
+
+impl Clock {
+    fn wall(&self) -> f64 {
+        self.wall_before + self.started.elapsed().as_secs_f64()
+    }
+}
+
+/// One spreading run: the scenario, the world, the recorders and the checkpoint bookkeeping.
+pub struct RunState {
+    /// The scenario.
+    pub spec: SpreadSpec,
+    /// Geometry and step counts.
+    pub layout: Layout,
+    /// The engine's state.
+    pub world: World,
+    /// Charge and field stages, when electrostatics is on.
+    pub electro: Option<Setup>,
+    /// What was inserted.
+    pub inserted: Inserted,
+    /// Blade start and stop.
+    pub blade_log: BladeLog,
+    /// The recorders, attached when the blade starts.
+    pub recorders: Option<Recorders>,
+    /// Optional outputs.
+    vtk_dir: Option<PathBuf>,
+    render: Option<(PathBuf, usize)>,
+    /// The phase and step a resumed run goes on from.
+    resume_at: Option<(Phase, u64)>,
+    saver: Saver,
+    clock: Clock,
+}
+
+/// Phase 2, set-up: the world built from the scenario and the pile — materials with the
+/// softened modulus, the plate, the blade down to the plate (gap closed), the glass sides,
+/// capillary bridges and the charge and field stages — or, resuming, the checkpoint's state.
+pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunState, String> {
+    let started = Instant::now();
+    let mut resumed: Option<Saved> = match &opts.checkpoint {
+        Some(plan) if plan.resume => Some(resume::load(&plan.path, spec)?),
+        _ => None,
+    };
+    let saver = Saver::new(opts.checkpoint.clone(), resume::fingerprint(spec)?);
+    let g = spec.geometry();
+    let p = &spec.powder;
+    let q = &spec.process;
+    let es_on = spec.electrostatics == Electrostatics::On;
+    let x_front0 = BLADE_REAR0_M + q.blade_thickness_m;
+    let blade = BladeGeom {
+        x_rear0: BLADE_REAR0_M,
+        thickness: q.blade_thickness_m,
+        top: pile.top_m * 1.3 + 1e-3,
+        width: g.width_m,
+    };
+    let x_hi = x_front0 + g.travel_m + 3.0 * g.pile_length_m + 2e-3;
+    let z_hi = (pile.top_m + 1e-3).max(blade.top + 1e-3);
+    let periodic = q.sides == Sides::Periodic;
+    let domain = Domain {
+        lo: [0.0, 0.0, -1e-3],
+        hi: [x_hi, g.width_m, z_hi],
+        periodic: [false, periodic, false],
+    };
+
+    let mut b = WorldBuilder::new(domain.clone());
+    let particle = b.material(
+        Material::new("powder", p.density_kg_m3, p.youngs_modulus_pa, p.poisson)
+            .softened(g.sim_youngs_modulus_pa),
+    );
+    // Walls get the particles' softened modulus: softening glass (5.3 GPa) by the particles'
+    // factor would make it 36x softer than the powder and let spheres sink into it.
+    let steel_soft = g.sim_youngs_modulus_pa;
+    let glass_soft = g.sim_youngs_modulus_pa;
+    let steel = b.material(
+        Material::new(
+            "stainless steel",
+            q.steel_density_kg_m3,
+            q.steel_youngs_modulus_pa,
+            q.steel_poisson,
+        )
+        .softened(steel_soft),
+    );
+    let glass = b.material(
+        Material::new(
+            "optical glass",
+            q.glass_density_kg_m3,
+            q.glass_youngs_modulus_pa,
+            q.glass_poisson,
+        )
+        .softened(glass_soft),
+    );
+    let pp = PairProps {
+        restitution: p.restitution,
+        sliding_friction: p.sliding_friction,
+        rolling_friction: p.rolling_friction,
+        surface_energy: p.surface_energy_j_m2,
+    };
+    b.pair(particle, particle, pp);
+    b.pair(
+        particle,
+        steel,
+        PairProps {
+            sliding_friction: p.friction_steel,
+            ..pp
+        },
+    );
+    b.pair(
+        particle,
+        glass,
+        PairProps {
+            sliding_friction: p.friction_glass,
+            ..pp
+        },
+    );
+    b.default_pair(pp);
+    b.insertion(particle, &pile.insertion, &pile.shapes.templates);
+    b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
+    // Settling: the gate is closed (blade down to the plate), blade at rest.
+    b.wall(Wall::blade(
+        "blade",
+        [blade.x_rear0, -1e-3, 0.0],
+        [x_front0, blade.width + 1e-3, blade.top],
+        [0.0; 3],
+        steel,
+    ));
+    if !periodic {
+        b.wall(Wall::plane("glass y=0", [0.0; 3], [0.0, 1.0, 0.0], glass));
+        b.wall(Wall::plane(
+            "glass y=W",
+            [0.0, g.width_m, 0.0],
+            [0.0, -1.0, 0.0],
+            glass,
+        ));
+    }
+    let cap = &spec.capillary;
+    if cap.relative_humidity > 0.0 {
+        let mut model = dem::contact::ContactModel::default();
+        model.extra.capillary = Some(dem::contact::capillary::Capillary {
+            relative_humidity: cap.relative_humidity,
+            contact_angle_rad: cap.contact_angle_deg.to_radians(),
+            asperity_m: cap.asperity_m,
+            ..dem::contact::capillary::Capillary::default()
+        });
+        b.model(model);
+    }
+    let mut world = b.build()?;
+    let inserted = Inserted {
+        bodies: world.body_count(),
+        spheres: world.spheres.len(),
+        kg: world.spheres.mass.iter().sum(),
+        elongated: pile.n_elongated,
+        size_source: pile.size_source,
+        shape_source: pile.shapes.description.clone(),
+    };
+    let (electro, resume_at, blade_log, recorders, wall_before) = match resumed.as_mut() {
+        Some(r) => {
+            world = dem::checkpoint::from_bytes(&r.world).map_err(|e| {
+                let path = opts
+                    .checkpoint
+                    .as_ref()
+                    .map(|p| p.path.display().to_string());
+                format!("{}: {e}", path.unwrap_or_default())
+            })?;
+            (
+                r.setup.take(),
+                Some((r.phase, r.k)),
+                r.blade_log,
+                r.rec.take(),
+                r.wall_s,
+            )
+        }
+        None => {
+            let electro = if es_on {
+                Some(electrostatics::enable(&mut world, spec)?)
+            } else {
+                None
+            };
+            (electro, None, BladeLog::default(), None, 0.0)
+        }
+    };
+    let dt = world.dt;
+    let spread_s = g.travel_m / q.blade_speed_m_s;
+    let relax_s = (2.0 * q.gap_m / 9.81).sqrt().max(2e-3);
+    let total_s = g.settle_time_s + spread_s + relax_s;
+    let spread_steps = (spread_s / dt).ceil() as u64;
+    let sample_every = ((g.sample_interval_s / dt).round() as u64).max(1);
+    let layout = Layout {
+        g,
+        blade,
+        x_front0,
+        domain,
+        periodic_y: periodic.then_some([0.0, g.width_m]),
+        electrostatics: es_on,
+        dt,
+        spread_s,
+        relax_s,
+        settle_steps: (g.settle_time_s / dt).ceil() as u64,
+        spread_steps,
+        relax_steps: (relax_s / dt).ceil() as u64,
+        sample_every,
+        sample_dt: sample_every as f64 * dt,
+        frame_every: (spread_steps / g.frames.max(1) as u64).max(1),
+    };
+    Ok(RunState {
+        spec: spec.clone(),
+        layout,
+        world,
+        electro,
+        inserted,
+        blade_log,
+        recorders,
+        vtk_dir: opts.vtk_dir.clone(),
+        render: opts
+            .render_dir
+            .clone()
+            .map(|d| (d, opts.render_count.max(2))),
+        resume_at,
+        saver,
+        clock: Clock {
+            started,
+            wall_before,
+            tick: (total_s / 200.0).max(dt),
+            next_tick: 0.0,
+            total_s,
+        },
+    })
+}
+
+impl RunState {
+    /// Wall time of the run so far, the time before a resume included (s).
+    pub fn wall_s(&self) -> f64 {
+        self.clock.wall()
+    }
+
+    /// Blade rear face x at time `t` (m): at rest before the blade starts.
+    pub fn blade_rear(&self, t: f64) -> f64 {
+        let t_s = self.blade_log.started_s.unwrap_or(t);
+        let b = &self.layout.blade;
+        b.x_rear0 + self.spec.process.blade_speed_m_s * (t - t_s).max(0.0)
+    }
+
+    /// The step of `phase` to go on from: 0, the checkpoint's step when the run resumed in this
+    /// phase, all of it when it resumed in a later one.
+    fn first_step(&self, phase: Phase, steps: u64) -> u64 {
+        match self.resume_at {
+            Some((p, k)) if p == phase => k,
+            Some((p, _)) if p > phase => steps,
+            _ => 0,
+        }
+    }
+
+    /// Advances the world to step `steps` of `phase` (from where it is), reporting progress,
+    /// letting the recorders record after each step of the spread phase, and checkpointing
+    /// when due. The one place the engine is stepped.
+    pub fn advance(
+        &mut self,
+        phase: Phase,
+        steps: u64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<(), String> {
+        for k in self.first_step(phase, steps) + 1..=steps {
+            self.world
+                .step()
+                .map_err(|e| unstable(&self.world, e, BLADE))?;
+            if self.world.time >= self.clock.next_tick {
+                self.clock.next_tick = self.world.time + self.clock.tick;
+                progress(self.progress(phase));
+            }
+            if phase == Phase::Spread {
+                self.record(k, k == steps)?;
+            }
+            if self.saver.due() {
+                self.checkpoint(phase, k)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn progress(&self, phase: Phase) -> Progress {
+        Progress {
+            phase: phase.name(),
+            sim_time_s: self.world.time,
+            sim_total_s: self.clock.total_s,
+            wall_s: self.clock.wall(),
+        }
+    }
+
+    /// Lets the recorders due at step `k` of the spread phase record (one copy of the state).
+    fn record(&mut self, k: u64, last: bool) -> Result<(), String> {
+        let blade_rear_m = self.blade_rear(self.world.time);
+        let t_s = self.blade_log.started_s.unwrap_or(self.world.time);
+        let Some(rec) = self.recorders.as_mut() else {
+            return Ok(());
+        };
+        if !rec.due(k, last) {
+            return Ok(());
+        }
+        let frame = Frame::of(&self.world, true);
+        let snap = frame.snapshot(self.layout.periodic_y, self.layout.electrostatics);
+        rec.record(&Sample {
+            k,
+            last,
+            world: &self.world,
+            frame: &frame,
+            snap: &snap,
+            blade_rear_m,
+            blade_front_m: blade_rear_m + self.layout.blade.thickness,
+            since_start_s: self.world.time - t_s,
+        })
+    }
+
+    fn checkpoint(&mut self, phase: Phase, k: u64) -> Result<(), String> {
+        let wall_s = self.clock.wall();
+        self.saver.save_run(
+            phase,
+            k,
+            wall_s,
+            &self.world,
+            &self.electro,
+            self.blade_log,
+            self.recorders.as_ref(),
+        )
+    }
+
+    /// Phase 3, settle: `settle_time_s` with the gap closed, then the settled pile's angle.
+    pub fn settle(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<(), String> {
+        self.advance(Phase::Settle, self.layout.settle_steps, progress)?;
+        if self.blade_log.started_s.is_none() {
+            let settled = Frame::of(&self.world, false);
+            let s = settled.snapshot(self.layout.periodic_y, false);
+            self.blade_log.settled_angle_deg = pile_angle(
+                &s,
+                self.layout.x_front0,
+                self.layout.domain.hi[0],
+                self.spec.measure.avalanche_column_m,
+            );
+        }
+        Ok(())
+    }
+
+    /// Phase 4, spread: the gap opens, the blade travels `travel_m` at the blade speed, and the
+    /// recorders attached at its start record.
+    pub fn spread(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<(), String> {
+        if self.recorders.is_none() {
+            self.start_blade()?;
+            self.recorders = Some(self.attach_recorders()?);
+        }
+        self.advance(Phase::Spread, self.layout.spread_steps, progress)
+    }
+
+    /// Opens the gap and starts the blade: rear face at `x_rear0` now.
+    fn start_blade(&mut self) -> Result<(), String> {
+        let t_s = self.world.time;
+        let vb = self.spec.process.blade_speed_m_s;
+        let (b, gap) = (self.layout.blade, self.spec.process.gap_m);
+        if let dem::walls::WallShape::Blade(w) = &mut self.world.walls[BLADE].shape {
+            // The engine moves a blade as lo + v t from t = 0.
+            w.lo = [b.x_rear0 - vb * t_s, -1e-3, gap];
+            w.hi = [b.x_rear0 + b.thickness - vb * t_s, b.width + 1e-3, b.top];
+            w.velocity = [vb, 0.0, 0.0];
+        }
+        if let Some(setup) = self.electro.as_mut() {
+            electrostatics::start_blade_images(&mut self.world, setup)?;
+        }
+        self.blade_log.started_s = Some(t_s);
+        Ok(())
+    }
+
+    /// The recorders of the spread phase (`recorders`), for a blade that starts now.
+    fn attach_recorders(&self) -> Result<Recorders, String> {
+        let t_s = self.world.time;
+        let (l, m, q) = (&self.layout, &self.spec.measure, &self.spec.process);
+        let g = &l.g;
+        let pile_extent = g.pile_length_m * 1.5;
+        let piv_nx = (pile_extent / m.piv_cell_m).ceil() as usize;
+        let piv_nz = ((g.pile_height_m * 1.2) / m.piv_cell_m).ceil() as usize;
+        let camera = match &self.render {
+            None => None,
+            Some((dir, count)) => Some(self.camera_frames(dir, *count as u64)?),
+        };
+        Ok(Recorders {
+            mass_flow: recorders::MassFlow {
+                every: l.sample_every,
+                gap_m: q.gap_m,
+                blade_speed_m_s: q.blade_speed_m_s,
+                flow: measure::flow::MassFlowRecorder::new(
+                    t_s,
+                    m.mass_flow_bin_s,
+                    l.sample_dt,
+                    m.profile_dz_m,
+                    20_000,
+                ),
+            },
+            blade_force: recorders::BladeForce {
+                every: l.sample_every,
+                roi_length_m: m.roi_f_length_m,
+                roi_height_m: m.roi_f_height_m,
+                force: measure::force::ContactForceRecorder::new(false),
+                series: Vec::new(),
+            },
+            parcels: recorders::Parcels {
+                every: l.sample_every,
+                parcels: measure::parcels::ParcelRecorder::new(
+                    [0.0, m.piv_slab_m],
+                    [0.0, 0.0],
+                    [m.piv_cell_m, m.piv_cell_m],
+                    [piv_nx, piv_nz],
+                    m.piv_min_samples,
+                ),
+            },
+            camera,
+            avalanche: recorders::Avalanche {
+                every: l.frame_every,
+                x_end_m: l.domain.hi[0],
+                column_m: m.avalanche_column_m,
+                frames: Vec::new(),
+            },
+            side_view: recorders::SideView {
+                every: l.frame_every,
+                blade_thickness_m: l.blade.thickness,
+                gap_m: q.gap_m,
+                blade_top_m: l.blade.top,
+                frames: Vec::new(),
+            },
+            vtk: self.vtk_dir.as_ref().map(|d| recorders::VtkFrames {
+                every: l.frame_every,
+                series: dem::output::VtkSeries::new(d, "spread"),
+            }),
+            end_of_travel: recorders::EndOfTravel {
+                electrostatics: l.electrostatics,
+                surface_energy_j_m2: self.spec.powder.surface_energy_j_m2,
+                frame: None,
+                pile_force_ratio: None,
+            },
+        })
+    }
+
+    /// The camera recorder: `count` frames around the middle of the travel, 5 µm/px, with
+    /// `camera.toml` written beside them.
+    fn camera_frames(
+        &self,
+        dir: &std::path::Path,
+        count: u64,
+    ) -> Result<recorders::CameraFrames, String> {
+        let (l, m) = (&self.layout, &self.spec.measure);
+        let g = &l.g;
+        let vb = self.spec.process.blade_speed_m_s;
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let t_s = self.world.time;
+        let n_samples = l.spread_steps / l.sample_every;
+        let first = (n_samples / 2).saturating_sub(count / 2).max(1);
+        let last = first + count - 1;
+        let t_mid = t_s + first as f64 * l.sample_dt;
+        let xf_mid = l.blade.x_rear0 + vb * (t_mid - t_s).max(0.0) + l.blade.thickness;
+        let s = 5e-6;
+        let (x0, x1) = (xf_mid - 0.5e-3, xf_mid + g.pile_length_m * 1.5);
+        let z1 = g.pile_height_m * 1.3;
+        let cam = recorders::CameraFrames {
+            every: l.sample_every,
+            dir: dir.to_path_buf(),
+            m_per_px: s,
+            width_px: ((x1 - x0) / s).ceil() as usize,
+            height_px: (z1 / s).ceil() as usize,
+            origin_x_m: x0,
+            origin_z_m: z1,
+            seed: self.spec.seed,
+            first,
+            last,
+            slab_m: m.piv_slab_m,
+            written: 0,
+        };
+        let toml = format!(
+            "# Camera of the frames rendered by `tribospread spread --render-frames` (piv::render).\n\
+             um_per_px = {}\ndt_s = {:e}\norigin_x_m = {:e}\norigin_z_m = {:e}\nwidth_px = {}\nheight_px = {}\n\
+             slab_m = {:e}   # spheres with centre y below this, seen through the glass at y = 0\n\
+             blade_speed_m_s = {}\nfirst_frame_t_s = {:e}\n",
+            s * 1e6, l.sample_dt, x0, z1, cam.width_px, cam.height_px, m.piv_slab_m, vb, t_mid
+        );
+        let p = dir.join("camera.toml");
+        std::fs::write(&p, toml).map_err(|e| format!("{}: {e}", p.display()))?;
+        Ok(cam)
+    }
+
+    /// Phase 5, relax: the blade stops where it is and the bed relaxes for max(√(2H/g), 2 ms).
+    pub fn relax(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<(), String> {
+        if self.blade_log.stopped_s.is_none() {
+            let t = self.world.time;
+            let x_rear = self.blade_rear(t);
+            let (b, gap) = (self.layout.blade, self.spec.process.gap_m);
+            if let dem::walls::WallShape::Blade(w) = &mut self.world.walls[BLADE].shape {
+                w.lo = [x_rear, -1e-3, gap];
+                w.hi = [x_rear + b.thickness, b.width + 1e-3, b.top];
+                w.velocity = [0.0; 3];
+            }
+            self.blade_log.stopped_s = Some(t);
+        }
+        self.advance(Phase::Relax, self.layout.relax_steps, progress)
+    }
+
+    /// Blade rear face x where it stopped (m).
+    pub fn blade_rear_end(&self) -> f64 {
+        self.blade_rear(self.blade_log.stopped_s.unwrap_or(self.world.time))
+    }
+
+    /// Phase 6, measure: the bed in its window, the pile at the end of the travel, the
+    /// recorders' summaries, regimes, charge and the mass balance (`measurements`).
+    pub fn measure(&mut self, progress: &mut dyn FnMut(Progress)) -> Result<Measured, String> {
+        progress(self.progress(Phase::Measure));
+        measurements::measure(self)
+    }
+
+    /// Phase 7, report: the result with the set-up and the statements about the softened
+    /// modulus; the side-view frames for the pictures.
+    pub fn report(self, m: Measured) -> (SpreadResult, Vec<SideFrame>) {
+        let (p, g) = (&self.spec.powder, &self.layout.g);
+        let e_sim = g.sim_youngs_modulus_pa;
+        let softening = vec![
+            format!(
+                "Young's modulus softened from {:.3e} Pa (physical) to {:.3e} Pa (contacts), factor {:.0}; the steel and glass walls take the same softened modulus (their physical moduli 203 GPa and 5.3 GPa are kept for nothing else)",
+                p.youngs_modulus_pa,
+                e_sim,
+                p.youngs_modulus_pa / e_sim
+            ),
+            format!("time step {:.3e} s (0.2 x the Rayleigh time of the smallest particle at the softened modulus)", self.layout.dt),
+            format!(
+                "consequences: contacts last {:.1}x longer and overlap {:.1}x more at the same force than with the physical modulus; \
+                 DMT pull-off 4*pi*gamma*R* does not depend on E, so cohesion is not softened, but breaking a soft contact takes more \
+                 elastic work; impact-driven behaviour (free fall into the gap, force arches) is damped differently",
+                (p.youngs_modulus_pa / e_sim).powf(0.4),
+                (p.youngs_modulus_pa / e_sim).powf(2.0 / 3.0)
+            ),
+            "wall restitution, rolling friction and surface energy: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into(),
+        ];
+        let wall_time_s = self.wall_s();
+        let RunState {
+            spec,
+            layout,
+            inserted,
+            blade_log,
+            ..
+        } = self;
+        let result = SpreadResult {
+            spec,
+            domain: layout.g,
+            size_source: inserted.size_source,
+            n_particles: inserted.bodies,
+            n_spheres: inserted.spheres,
+            n_elongated: inserted.elongated,
+            shape_source: inserted.shape_source,
+            dt_s: layout.dt,
+            settle_s: layout.g.settle_time_s,
+            spread_s: layout.spread_s,
+            relax_s: layout.relax_s,
+            window_x_m: m.window_x_m,
+            packing: m.bed.packing,
+            packing_spread: m.bed.packing_spread,
+            height_cell_m: m.bed.height_map.cell,
+            sa_m: m.bed.height_map.sa(),
+            sq_m: m.bed.height_map.sq(),
+            pores: m.bed.pores,
+            profile: m.profile,
+            theta_counts: m.theta_counts,
+            theta_points: m.theta_points,
+            mass_flow_series: m.mass_flow_series,
+            mass_flow: m.mass_flow,
+            force: m.force,
+            fc90_massflow_r: m.fc90_massflow_r,
+            avalanche_deg: m.avalanche_deg,
+            avalanche_frames_deg: m.avalanche_frames_deg,
+            settled_angle_deg: blade_log.settled_angle_deg,
+            regimes: m.regimes,
+            agglomerates: m.agglomerates,
+            bed_orientation: m.bed.orientation,
+            charge: m.charge,
+            electrostatics: m.electrostatics,
+            mass_balance: m.mass_balance,
+            softening,
+            wall_time_s,
+            series: m.series,
+            parcels: m.parcels,
+            height_map: m.bed.height_map,
+        };
+        (result, m.side_frames)
+    }
+}
+
+/// The angle of the pile's +x face between `x0` and `x1` by edge tracing (deg).
+pub(crate) fn pile_angle(s: &Snapshot, x0: f64, x1: f64, column_m: f64) -> Option<f64> {
+    let mut ap = measure::avalanche::AvalancheParams::new([x0, x1], column_m, 0.0);
+    ap.face = measure::avalanche::Face::PlusX;
+    measure::avalanche::avalanche_angle(s, &ap).angle_deg
+}
+
+/// The engine's stability message, with where the particle is relative to the blade.
+fn unstable(world: &World, e: StabilityError, blade_index: usize) -> String {
+    let s = &world.spheres;
+    let Some(i) = s.id.iter().position(|&id| id == e.particle_id) else {
+        return e.to_string();
+    };
+    let x = s.x[i];
+    let mut msg = format!(
+        "{e} (at x = {:.3} mm, y = {:.3} mm, z = {:.3} mm",
+        x[0] * 1e3,
+        x[1] * 1e3,
+        x[2] * 1e3
+    );
+    if let Some(dem::walls::WallShape::Blade(b)) = world.walls.get(blade_index).map(|w| &w.shape) {
+        let lo = b.lo[0] + b.velocity[0] * world.time;
+        msg.push_str(&format!(
+            "; blade rear face at x = {:.3} mm, lower edge z = {:.3} mm",
+            lo * 1e3,
+            b.lo[2] * 1e3
+        ));
+    }
+    msg.push_str(&format!(", t = {:.2} ms)", world.time * 1e3));
+    msg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pile small enough for a unit test: 60 spheres, 0.4 mm of travel.
+    fn tiny() -> SpreadSpec {
+        SpreadSpec::from_toml(
+            "preset = \"prep\"\nseed = 4\n[powder]\nshape = \"spheres\"\n[domain]\n\
+             pile_particles = 60\ntravel_m = 0.4e-3\npile_length_m = 0.6e-3\n\
+             pile_height_m = 0.6e-3\nsettle_time_s = 0.004\nframes = 2\n\
+             [measure]\nmass_flow_bin_s = 1e-3\n",
+            "tiny",
+        )
+        .unwrap()
+    }
+
+    fn state(spec: &SpreadSpec) -> RunState {
+        set_up(spec, insertion(spec).unwrap(), &RunOptions::default()).unwrap()
+    }
+
+    /// The blade wall: (lo, velocity).
+    fn blade(st: &RunState) -> ([f64; 3], [f64; 3]) {
+        match &st.world.walls[BLADE].shape {
+            dem::walls::WallShape::Blade(b) => (b.lo, b.velocity),
+            other => panic!("wall {BLADE} is not the blade: {other:?}"),
+        }
+    }
+
+    /// (translational kinetic energy, potential energy above the plate) (J).
+    fn energies(w: &World) -> (f64, f64) {
+        let s = &w.spheres;
+        let ke = (0..s.len())
+            .map(|i| 0.5 * s.mass[i] * (0..3).map(|k| s.v[i][k].powi(2)).sum::<f64>())
+            .sum();
+        let pe = (0..s.len()).map(|i| s.mass[i] * 9.81 * s.x[i][2]).sum();
+        (ke, pe)
+    }
+
+    #[test]
+    fn insertion_places_the_requested_bodies_in_the_box_without_overlap() {
+        // PREP's clumps, so that bodies of several spheres are checked too.
+        let mut spec = tiny();
+        spec.powder.shape = "prep".into();
+        let pile = insertion(&spec).unwrap();
+        let ins = &pile.insertion;
+        assert_eq!(ins.bodies.len(), spec.geometry().pile_particles);
+        assert!(ins.spheres.len() >= ins.bodies.len());
+        let s = &ins.spheres;
+        for a in 0..s.len() {
+            let (c, r) = (s[a].centre, s[a].radius);
+            for k in 0..2 {
+                assert!(c[k] >= pile.box_lo[k] - 1e-12 && c[k] <= pile.box_hi[k] + 1e-12);
+            }
+            assert!(c[2] - r >= -1e-12 && c[2] + r <= pile.top_m + 1e-12);
+            for b in 0..a {
+                if s[a].body == s[b].body {
+                    continue;
+                }
+                let d = (0..3)
+                    .map(|k| (c[k] - s[b].centre[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    d >= r + s[b].radius - 1e-12,
+                    "bodies overlap by {}",
+                    r + s[b].radius - d
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn set_up_builds_the_world_with_the_gap_closed() {
+        let spec = tiny();
+        let st = state(&spec);
+        assert_eq!(st.world.body_count(), 60);
+        assert_eq!(st.inserted.bodies, 60);
+        let (lo, v) = blade(&st);
+        assert_eq!(
+            lo,
+            [BLADE_REAR0_M, -1e-3, 0.0],
+            "the blade reaches the plate"
+        );
+        assert_eq!(v, [0.0; 3]);
+        let l = &st.layout;
+        assert!(l.settle_steps as f64 * l.dt >= spec.geometry().settle_time_s);
+        assert!((l.settle_steps - 1) as f64 * l.dt < spec.geometry().settle_time_s);
+        assert!(st.recorders.is_none() && st.blade_log.started_s.is_none());
+    }
+
+    #[test]
+    fn settle_brings_the_pile_to_rest() {
+        let spec = tiny();
+        let mut st = state(&spec);
+        let (_, pe0) = energies(&st.world);
+        st.settle(&mut |_| {}).unwrap();
+        let (ke, pe) = energies(&st.world);
+        // the pile fell (rained at 30 % solid fraction) and is at rest: docs/spreading.md
+        assert!(pe < pe0, "potential energy {pe0} -> {pe} J");
+        assert!(
+            ke < SETTLED_KE_FRACTION * pe,
+            "kinetic {ke} J against potential {pe} J"
+        );
+        assert!((st.world.time - st.layout.settle_steps as f64 * st.layout.dt).abs() < 1e-12);
+        let a = st.blade_log.settled_angle_deg.expect("a settled angle");
+        assert!((0.0..=90.0).contains(&a), "{a}");
+    }
+
+    #[test]
+    fn spread_moves_the_blade_by_speed_times_time_and_records() {
+        let spec = tiny();
+        let mut st = state(&spec);
+        st.settle(&mut |_| {}).unwrap();
+        let t_s = st.world.time;
+        st.spread(&mut |_| {}).unwrap();
+        let l = st.layout.clone();
+        let vb = spec.process.blade_speed_m_s;
+        let elapsed = st.world.time - t_s;
+        assert!((elapsed - l.spread_steps as f64 * l.dt).abs() < 1e-12);
+        let (lo, v) = blade(&st);
+        assert_eq!(v, [vb, 0.0, 0.0]);
+        assert_eq!(lo[2], spec.process.gap_m, "the gap is open");
+        // the engine's blade at lo + v t: its rear face has moved by vb x the elapsed time
+        let moved = lo[0] + v[0] * st.world.time - BLADE_REAR0_M;
+        assert!(
+            (moved - vb * elapsed).abs() < 1e-12,
+            "{moved} vs {}",
+            vb * elapsed
+        );
+        let travel = spec.geometry().travel_m;
+        assert!(moved >= travel - 1e-12 && moved < travel + vb * l.dt + 1e-12);
+        // every recorder recorded at its cadence
+        let rec = st.recorders.as_ref().unwrap();
+        let n = l.spread_steps;
+        assert_eq!(rec.blade_force.series.len() as u64, n / l.sample_every);
+        let frames = (1..=n)
+            .filter(|&k| k % l.frame_every == 0 || k == n)
+            .count();
+        assert_eq!(rec.avalanche.frames.len(), frames);
+        assert_eq!(rec.side_view.frames.len(), frames);
+        assert!(rec.end_of_travel.frame.is_some());
+        let last = rec.blade_force.series.last().unwrap();
+        assert!((last[1] - st.blade_rear(last[0]) - l.blade.thickness).abs() < 1e-15);
+    }
+
+    #[test]
+    fn relax_stops_the_blade_where_it_is() {
+        let spec = tiny();
+        let mut st = state(&spec);
+        st.settle(&mut |_| {}).unwrap();
+        st.spread(&mut |_| {}).unwrap();
+        let t_end = st.world.time;
+        let x_end = st.blade_rear(t_end);
+        st.relax(&mut |_| {}).unwrap();
+        let (lo, v) = blade(&st);
+        assert_eq!(v, [0.0; 3]);
+        assert_eq!(lo[0], x_end);
+        assert_eq!(st.blade_rear_end(), x_end);
+        let relaxed = st.world.time - t_end;
+        assert!((relaxed - st.layout.relax_steps as f64 * st.layout.dt).abs() < 1e-12);
+        assert!(relaxed >= st.layout.relax_s);
+    }
+
+    #[test]
+    fn measure_and_report_close_the_mass_balance() {
+        let spec = tiny();
+        let mut st = state(&spec);
+        st.settle(&mut |_| {}).unwrap();
+        st.spread(&mut |_| {}).unwrap();
+        st.relax(&mut |_| {}).unwrap();
+        let mut phases = Vec::new();
+        let m = st.measure(&mut |p| phases.push(p.phase)).unwrap();
+        assert_eq!(phases, ["measure"]);
+        let mb = m.mass_balance;
+        assert_eq!(mb.bed + mb.pile + mb.lost, 60);
+        assert!(
+            (mb.bed_kg + mb.pile_kg + mb.lost_kg - mb.inserted_kg).abs() < 1e-9 * mb.inserted_kg
+        );
+        let (r, frames) = st.report(m);
+        assert_eq!(r.n_particles, 60);
+        assert_eq!(frames.len(), r.avalanche_frames_deg.len());
+        assert!(r.window_x_m[0] > BLADE_REAR0_M && r.window_x_m[1] > r.window_x_m[0]);
+        let v = super::super::report::summary(&r);
+        assert_eq!(v["mass_balance"]["inserted"], 60);
+    }
+}

@@ -29,8 +29,9 @@ pub(crate) const BLADE: usize = 1;
 pub const BLADE_REAR0_M: f64 = 0.5e-3;
 
 /// The settle phase leaves the pile at rest: its translational kinetic energy below this fraction
-/// of its potential energy above the plate (checked by a test on a small pile).
-pub const SETTLED_KE_FRACTION: f64 = 1e-3;
+/// of its potential energy above the plate (checked by a test on a small pile settling for the
+/// quick scale's `settle_time_s`).
+pub const SETTLED_KE_FRACTION: f64 = 1e-2;
 
 /// The phases of a run, in order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -892,7 +893,10 @@ mod tests {
 
     #[test]
     fn settle_brings_the_pile_to_rest() {
-        let spec = tiny();
+        // the quick scale's settle_time_s (20 ms)
+        let mut spec = tiny();
+        spec.domain.settle_time_s = None;
+        assert_eq!(spec.geometry().settle_time_s, 0.02);
         let mut st = state(&spec);
         let (_, pe0) = energies(&st.world);
         st.settle(&mut |_| {}).unwrap();

@@ -40,7 +40,7 @@ pub struct Cadence {
 impl Cadence {
     /// Whether step `k` is a recording step (`last`: it is the phase's last step).
     pub fn due(&self, k: u64, last: bool) -> bool {
-        (self.every > 0 && k % self.every == 0) || (self.last && last)
+        (self.every > 0 && k.is_multiple_of(self.every)) || (self.last && last)
     }
 }
 

@@ -851,8 +851,11 @@ mod tests {
         let s = &ins.spheres;
         for a in 0..s.len() {
             let (c, r) = (s[a].centre, s[a].radius);
-            for k in 0..2 {
-                assert!(c[k] >= pile.box_lo[k] - 1e-12 && c[k] <= pile.box_hi[k] + 1e-12);
+            for (x, (lo, hi)) in c.iter().zip(pile.box_lo.iter().zip(&pile.box_hi)).take(2) {
+                assert!(
+                    *x >= lo - 1e-12 && *x <= hi + 1e-12,
+                    "{c:?} outside the box"
+                );
             }
             assert!(c[2] - r >= -1e-12 && c[2] + r <= pile.top_m + 1e-12);
             for b in 0..a {

@@ -72,6 +72,7 @@
 //! per-particle history (net charge gained by contact charging, contacts begun) appears in the
 //! VTK frames as `charge_transferred_C` and `charge_contacts`.
 
+use crate::contact::hook::{PairAt, PairHook, WallTouch};
 use crate::contact::{ContactGeometry, PairCoeffs};
 use crate::laws::charge::{
     clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area, one_minus_exp_neg,
@@ -79,8 +80,11 @@ use crate::laws::charge::{
     Network, PairEdge, RelaxScratch,
 };
 use crate::laws::EPSILON_0;
+use crate::particles::Spheres;
+use crate::rigid::clumps::Clumps;
+use crate::state::Env;
 use crate::vec3::dot;
-use crate::world::World;
+use crate::walls::{Electric, Wall};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 
@@ -222,12 +226,12 @@ pub(crate) struct PairState<'a> {
 }
 
 impl<'a> PairState<'a> {
-    /// The same state, borrowed again.
-    pub(crate) fn reborrow(&mut self) -> PairState<'_> {
+    /// No pairs.
+    fn empty() -> PairState<'a> {
         PairState {
-            st: self.st,
-            active: self.active,
-            g_dt: self.g_dt,
+            st: &mut [],
+            active: &mut [],
+            g_dt: &mut [],
         }
     }
 
@@ -251,8 +255,6 @@ impl<'a> PairState<'a> {
 pub struct ChargeStage {
     /// The model.
     pub model: ChargeModel,
-    /// Grounded flag per wall.
-    grounded: Vec<bool>,
     /// Per neighbour-list pair: the contact state, in contact, ∫G dt (`relax_every` > 1 only).
     pairs: Vec<ContactCharge>,
     pair_active: Vec<bool>,
@@ -305,7 +307,7 @@ pub struct ChargeStage {
     tap_step: Option<u64>,
     /// The wall loop's (particle, wall) slots of this step (`walls` order).
     #[serde(skip)]
-    wall_tap: Vec<WallTap>,
+    wall_tap: Vec<WallTouch>,
     /// Step whose wall loop filled `wall_tap`.
     #[serde(skip)]
     wall_tap_step: Option<u64>,
@@ -384,23 +386,6 @@ impl PairLists {
     fn clear(&mut self) {
         self.events.clear();
         self.edges.clear();
-    }
-}
-
-/// What the wall loop of the force computation finds on one (particle, wall) slot in one step,
-/// for the charge step: the overlap δ (m; ≤ 0: not touching) and the normal approach speed
-/// −(v − v_wall)·n (m/s).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct WallTap {
-    delta: f64,
-    vn: f64,
-}
-
-impl WallTap {
-    /// A slot with overlap `delta` and approach speed `vn`.
-    #[inline(always)]
-    pub(crate) fn new(delta: f64, vn: f64) -> Self {
-        WallTap { delta, vn }
     }
 }
 
@@ -509,37 +494,61 @@ impl PairCharging<'_> {
     }
 }
 
+/// The charge pass's mutable part over one chunk of the pair list: the chunk's per-pair state
+/// and its list of events and edges.
+pub(crate) struct ChargeChunk<'a> {
+    state: PairState<'a>,
+    lists: &'a mut PairLists,
+}
+
+impl<'a> PairHook for PairCharging<'a> {
+    type Local = ChargeChunk<'a>;
+
+    /// In contact: the contact's charge state is updated ([`PairCharging::touch`]) and listed
+    /// ([`PairCharging::record`]).
+    #[inline(always)]
+    fn contact(&self, l: &mut ChargeChunk<'a>, at: PairAt, c: &PairCoeffs, g: &ContactGeometry) {
+        let mut tap = PairTap::default();
+        self.touch(&mut l.state, at.kk, &mut tap, at.ck, c, g);
+        self.record(l.lists, at.i, at.j, at.k, &tap);
+    }
+
+    /// Apart: the contact (if any) has ended.
+    #[inline(always)]
+    fn apart(&self, l: &mut ChargeChunk<'a>, kk: usize) {
+        PairCharging::apart(&mut l.state, kk);
+    }
+}
+
 impl ChargeStage {
-    /// Resolves `model` against a world's walls; errors name an unknown wall.
-    pub fn new(model: ChargeModel, world: &World) -> Result<Self, String> {
+    /// Resolves `model` against a world's walls and particles; errors name an unknown wall.
+    /// The walls named in `model.grounded` are grounded through their own
+    /// [`crate::walls::Wall::electric`] by `World::enable_charge`; the stage reads the
+    /// electrical condition from the walls, each step.
+    pub fn new(model: ChargeModel, walls: &[Wall], spheres: &Spheres) -> Result<Self, String> {
         model.validate()?;
         for g in &model.grounded {
-            if !world.walls.iter().any(|w| &w.name == g) {
-                let names: Vec<&str> = world.walls.iter().map(|w| w.name.as_str()).collect();
+            if !walls.iter().any(|w| &w.name == g) {
+                let names: Vec<&str> = walls.iter().map(|w| w.name.as_str()).collect();
                 return Err(format!(
                     "charge.grounded: no wall named `{g}` (walls: {})",
                     names.join(", ")
                 ));
             }
         }
-        let grounded = world
-            .walls
-            .iter()
-            .map(|w| model.grounded.iter().any(|g| g == &w.name))
-            .collect();
-        let n = world.spheres.len();
+        let n = spheres.len();
+        let nw = walls.len();
         Ok(ChargeStage {
             model,
-            grounded,
             pairs: Vec::new(),
             pair_active: Vec::new(),
             pair_g_dt: Vec::new(),
             pair_ids: Vec::new(),
             builds: u64::MAX,
-            walls: vec![ContactCharge::default(); n * world.walls.len()],
-            wall_active: vec![false; n * world.walls.len()],
+            walls: vec![ContactCharge::default(); n * nw],
+            wall_active: vec![false; n * nw],
             wall_g_dt: Vec::new(),
-            ids: world.spheres.id.clone(),
+            ids: spheres.id.clone(),
             transferred_c: vec![0.0; n],
             contacts: vec![0; n],
             grounded_c: vec![0.0; n],
@@ -562,12 +571,11 @@ impl ChargeStage {
     }
 
     /// Re-aligns the per-particle and per-pair state after re-ordering or a list rebuild.
-    fn sync(&mut self, world: &World) {
-        let s = &world.spheres;
+    fn sync(&mut self, env: &Env, s: &Spheres) {
         let n = s.len();
-        let nw = world.walls.len();
+        let nw = env.walls.len();
         // particles are re-ordered only when the list is rebuilt
-        let moved = self.builds != world.nlist.builds || self.ids.len() != n;
+        let moved = self.builds != env.nlist.builds || self.ids.len() != n;
         if moved && self.ids != s.id {
             let old: HashMap<u64, usize> = self
                 .ids
@@ -630,7 +638,7 @@ impl ChargeStage {
             self.walls.resize(n * nw, ContactCharge::default());
             self.wall_active.resize(n * nw, false);
         }
-        let nl = &world.nlist;
+        let nl = env.nlist;
         if self.builds != nl.builds
             || self.pairs.len() != nl.j.len()
             || (windowed && self.pair_g_dt.len() != nl.j.len())
@@ -678,33 +686,40 @@ impl ChargeStage {
         }
     }
 
-    /// Aligns the per-pair state with the neighbour list and returns the constants and the
-    /// per-pair buffers of the charge pass that runs inside the pair loop of step `step`
-    /// (`World::step` calls it before the pair loop, and [`ChargeStage::apply`] after it).
+    /// Aligns the per-pair state with the neighbour list and returns the charge pass that runs
+    /// inside the pair loop of this step as its [`PairHook`] — the constants, and the per-pair
+    /// state and event lists in chunks of `chunk` pairs (the pair loop's chunks; `usize::MAX`
+    /// for the serial loop). The pipeline calls it before the pair loop, and
+    /// [`ChargeStage::apply`] after it.
     pub(crate) fn pair_pass(
         &mut self,
-        world: &World,
+        env: &Env,
+        s: &Spheres,
         dt: f64,
-    ) -> (PairCharging<'_>, PairState<'_>, &mut Vec<PairLists>) {
-        self.sync(world);
-        let nm = world.materials.len();
+        chunk: usize,
+    ) -> (PairCharging<'_>, Vec<ChargeChunk<'_>>) {
+        self.sync(env, s);
+        let nm = env.n_materials;
         let la = &mut self.scratch.load_area;
         la.clear();
         // A_load = π (3 F R*/(4 E*_phys))^(2/3) with F = 4/3 E*_sim √R* δ^(3/2) is
         // π (E*_sim/E*_phys)^(2/3) R* δ: one factor per material pair, no root per contact
         la.extend((0..nm * nm).map(|k| {
-            let c = world.coeffs((k / nm) as u16, (k % nm) as u16);
+            let c = env.coeffs((k / nm) as u16, (k % nm) as u16);
             std::f64::consts::PI * (c.e_star / c.e_star_physical).powf(2.0 / 3.0)
         }));
         self.scratch.moduli.clear();
         self.scratch.moduli.extend((0..nm * nm).map(|k| {
-            let c = world.coeffs((k / nm) as u16, (k % nm) as u16);
+            let c = env.coeffs((k / nm) as u16, (k % nm) as u16);
             (c.e_star, c.e_star_physical)
         }));
+        let np = env.nlist.len();
+        let n_chunks = if chunk >= np { 1 } else { np.div_ceil(chunk) };
+        self.events.resize_with(n_chunks, PairLists::default);
         for e in self.events.iter_mut() {
             e.clear();
         }
-        self.tap_step = Some(world.step);
+        self.tap_step = Some(env.step);
         let g_per = self.model.conductance_per_reff_s_per_m;
         let x_rest = dt * g_per / (4.0 * std::f64::consts::PI * EPSILON_0);
         let four_pi_eps = 4.0 * std::f64::consts::PI * EPSILON_0;
@@ -719,26 +734,31 @@ impl ChargeStage {
                 .push(four_pi_eps * one_minus_exp_neg(0.5 * f * x_rest));
             sc.b_impact.push(one_minus_exp_neg(f * x_rest));
         }
-        (
-            PairCharging {
-                load_area: &self.scratch.load_area,
-                g_per,
-                physical: self.model.impact_time_physical,
-                dt,
-                windowed: self.model.relax_every > 1,
-                pairwise: self.pairwise(dt),
-                a_rest: four_pi_eps * one_minus_exp_neg(0.5 * x_rest),
-                a_impact: &self.scratch.a_impact,
-                impact_factor: &self.scratch.impact_factor,
-                now: world.time,
-            },
-            PairState {
-                st: &mut self.pairs,
-                active: &mut self.pair_active,
-                g_dt: &mut self.pair_g_dt,
-            },
-            &mut self.events,
-        )
+        let pass = PairCharging {
+            load_area: &self.scratch.load_area,
+            g_per,
+            physical: self.model.impact_time_physical,
+            dt,
+            windowed: self.model.relax_every > 1,
+            pairwise: self.pairwise(dt),
+            a_rest: four_pi_eps * one_minus_exp_neg(0.5 * x_rest),
+            a_impact: &self.scratch.a_impact,
+            impact_factor: &self.scratch.impact_factor,
+            now: env.time,
+        };
+        let state = PairState {
+            st: &mut self.pairs,
+            active: &mut self.pair_active,
+            g_dt: &mut self.pair_g_dt,
+        };
+        let chunks = state
+            .chunks(chunk.min(np.max(1)))
+            .into_iter()
+            .chain(std::iter::repeat_with(PairState::empty))
+            .zip(self.events.iter_mut())
+            .map(|(state, lists)| ChargeChunk { state, lists })
+            .collect();
+        (pass, chunks)
     }
 
     /// Whether the relaxation of a step `dt` is pairwise: the `solver` setting, with `auto`
@@ -757,34 +777,28 @@ impl ChargeStage {
         }
     }
 
-    /// The buffer the wall loop fills for the charge step, `slots` = particles × walls long.
-    pub(crate) fn take_wall_tap(&mut self, slots: usize) -> Vec<WallTap> {
-        let mut t = std::mem::take(&mut self.wall_tap);
-        t.resize(slots, WallTap::default());
-        self.wall_tap_step = None;
-        t
-    }
-
-    /// Gives back the buffer of [`ChargeStage::take_wall_tap`], filled by the wall loop of `step`.
-    pub(crate) fn put_wall_tap(&mut self, tap: Vec<WallTap>, step: u64) {
-        self.wall_tap = tap;
+    /// The slots the wall loop of step `step` fills for the charge step, `slots` = particles ×
+    /// walls long (`walls[i * n_walls + w]`).
+    pub(crate) fn wall_slots(&mut self, slots: usize, step: u64) -> &mut [WallTouch] {
+        self.wall_tap.resize(slots, WallTouch::default());
         self.wall_tap_step = Some(step);
+        &mut self.wall_tap
     }
 
     /// One charge step of length `dt` on the current contacts: charging, relaxation, breakdown.
     /// The particle–particle contacts were visited by the pair loop of this step
     /// ([`ChargeStage::pair_pass`]); their charge transfers are applied here in pair-list
     /// order, so the result is that of a separate pass over the contacts.
-    pub(crate) fn apply(&mut self, world: &mut World, dt: f64) -> Result<(), String> {
+    pub(crate) fn apply(&mut self, env: &Env, s: &mut Spheres, dt: f64) -> Result<(), String> {
         let t0 = std::time::Instant::now();
-        if self.tap_step != Some(world.step) || self.pairs.len() != world.nlist.j.len() {
+        if self.tap_step != Some(env.step) || self.pairs.len() != env.nlist.j.len() {
             return Err(format!(
                 "charge stage: the pair loop of step {} did not visit the contacts",
-                world.step
+                env.step
             ));
         }
         self.tap_step = None;
-        let nm = world.materials.len();
+        let nm = env.n_materials;
         let model = ModelConsts {
             condenser: self.model.condenser,
             particle_contact_potential_v: self.model.particle_contact_potential_v,
@@ -799,20 +813,18 @@ impl ChargeStage {
         // network relaxes once per k steps; k = 1 builds the network of this step directly
         let windowed = self.model.relax_every > 1;
         let pairwise = self.pairwise(dt);
-        let n = world.spheres.len();
+        let n = s.len();
         let sc = &mut self.scratch;
         sc.net.clear();
         sc.sinks.clear();
-        let nl = &world.nlist;
+        let nl = env.nlist;
         if sc.cap.len() != n || sc.cap_builds != nl.builds {
             sc.cap.clear();
-            sc.cap
-                .extend(world.spheres.radius.iter().map(|&r| self_capacitance(r)));
+            sc.cap.extend(s.radius.iter().map(|&r| self_capacitance(r)));
             sc.inv_cap.clear();
             sc.inv_cap.extend(sc.cap.iter().map(|&c| 1.0 / c));
             sc.cap_builds = nl.builds;
         }
-        let s = &mut world.spheres;
         // particle–particle contacts, in pair-list order: the events the pair loop listed
         for e in self.events.iter().flat_map(|l| &l.events) {
             let (i, j, k, t) = (e.i as usize, e.j as usize, e.k as usize, e.tap);
@@ -845,14 +857,14 @@ impl ChargeStage {
             }
         }
         // particle–wall contacts: overlap and approach speed from the wall loop of this step
-        let nw = world.walls.len();
+        let nw = env.walls.len();
         if nw > 0
             && n > 0
-            && (self.wall_tap_step != Some(world.step) || self.wall_tap.len() != n * nw)
+            && (self.wall_tap_step != Some(env.step) || self.wall_tap.len() != n * nw)
         {
             return Err(format!(
                 "charge stage: the wall loop of step {} did not visit the wall contacts",
-                world.step
+                env.step
             ));
         }
         // a resting contact's Δt/τ for a grounded wall: G/C = g R/(4π ε0 R)
@@ -868,14 +880,14 @@ impl ChargeStage {
                 continue;
             }
             let (i, w) = (slot / nw, slot % nw);
-            let wall = &world.walls[w];
+            let wall = &env.walls[w];
             {
                 let st = &mut self.walls[slot];
                 let ck = s.material[i] as usize * nm + wall.material as usize;
                 let (e_sim, e_phys) = sc.moduli[ck];
                 let (r_eff, m_eff) = (s.radius[i], s.mass[i]);
                 if !self.wall_active[slot] {
-                    *st = begin(wc.vn, m_eff, r_eff, e_sim, e_phys, world.time);
+                    *st = begin(wc.vn, m_eff, r_eff, e_sim, e_phys, env.time);
                     self.wall_active[slot] = true;
                     self.contacts[i] += 1;
                 }
@@ -893,10 +905,10 @@ impl ChargeStage {
                     st,
                     model.impact_time_physical,
                     sc.impact_factor[ck],
-                    world.time,
+                    env.time,
                 );
                 let g = g_per * r_eff * factor;
-                if self.grounded[w] && g > 0.0 {
+                if wall.electric == Electric::Grounded && g > 0.0 {
                     if windowed {
                         self.wall_g_dt[slot] += g * dt;
                     } else if pairwise {
@@ -989,7 +1001,7 @@ impl ChargeStage {
                     &mut self.correction,
                 )
             }
-            .map_err(|e| format!("charge relaxation at step {}: {e}", world.step))?;
+            .map_err(|e| format!("charge relaxation at step {}: {e}", env.step))?;
             self.to_ground_c += rep.to_ground_c;
             self.last_iterations = rep.iterations;
             self.iterations += rep.iterations as u64;
@@ -1003,7 +1015,7 @@ impl ChargeStage {
         // a clump is one rigid metal body, one conductor (its core conducts far faster than any
         // step): its members at one potential, the body's charge shared in proportion to their
         // self-capacitances 4π ε0 R (exactly conserved: the last member takes the remainder)
-        let cl = &world.clumps;
+        let cl = env.clumps;
         for k in 0..cl.len() {
             let members = &cl.member[cl.members(k)];
             if members.len() < 2 {
@@ -1041,8 +1053,8 @@ impl ChargeStage {
     }
 
     /// Total charge of the particles, C (fixed-order sum).
-    pub fn total_charge(world: &World) -> f64 {
-        world.spheres.charge.iter().sum()
+    pub fn total_charge(spheres: &Spheres) -> f64 {
+        spheres.charge.iter().sum()
     }
 }
 
@@ -1124,7 +1136,8 @@ fn conduction_factor(st: &ContactCharge, physical: bool, impact_factor: f64, now
 /// not hold); a split by area (∝ R²) would put the larger members at a higher potential.
 /// Overlapping members make Σ C an upper bound of the body's true capacitance: the potential
 /// is the engine's model, the total Q is exact.
-pub fn set_initial_charge(world: &mut World, q_per_m: f64, bipolar: bool, seed: u64) {
+/// (`World::set_initial_charge` calls it on the world's particles and clumps.)
+pub fn set_initial_charge(s: &mut Spheres, c: &Clumps, q_per_m: f64, bipolar: bool, seed: u64) {
     fn sign(seed: u64, id: u64) -> f64 {
         // SplitMix64 finaliser of (seed, id)
         let mut z =
@@ -1137,14 +1150,12 @@ pub fn set_initial_charge(world: &mut World, q_per_m: f64, bipolar: bool, seed: 
             -1.0
         }
     }
-    let s = &mut world.spheres;
     for i in 0..s.len() {
         if crate::rigid::clumps::clump_of(s.body[i]).is_none() {
             let sg = if bipolar { sign(seed, s.id[i]) } else { 1.0 };
             s.charge[i] = sg * q_per_m * s.mass[i];
         }
     }
-    let c = &world.clumps;
     for k in 0..c.len() {
         // clump ids are salted so that a clump and a sphere of the same id draw independently
         let sg = if bipolar {
@@ -1323,21 +1334,6 @@ impl ChargeSpec {
             initial_bipolar: self.initial_bipolar.unwrap_or(false),
             initial_seed: self.initial_seed.unwrap_or(1),
         })
-    }
-}
-
-impl World {
-    /// Switches the charge stage on (charging and relaxation once per step).
-    pub fn enable_charge(&mut self, model: ChargeModel) -> Result<(), String> {
-        self.charge = Some(ChargeStage::new(model, self)?);
-        Ok(())
-    }
-
-    /// Switches the electrostatic field stage on; forces are recomputed before the next step.
-    pub fn enable_field(&mut self, spec: crate::field::FieldSpec) -> Result<(), String> {
-        self.field = Some(crate::field::FieldStage::new(spec, self)?);
-        self.forces_valid = false;
-        Ok(())
     }
 }
 

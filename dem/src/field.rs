@@ -37,8 +37,8 @@
 //! and held in between; the own floor image and eq 10 use the current height and charge every
 //! step. The error of holding it is measured in docs/charge-in-dem.md.
 //!
-//! **Grounded blade.** When the blade is grounded (`image_blade`, by default the blade named
-//! "blade" if the charge stage grounds it), every charge in front of the blade's leading face
+//! **Grounded blade.** When the blade is grounded (`image_blade`, by default the moving blade
+//! named "blade" while its wall is grounded, [`crate::walls::Wall::electric`]), every charge in front of the blade's leading face
 //! (the face normal to its motion) and within its extent across that axis gets an image −q
 //! mirrored in the plane of that face, and that image its own floor image (+q): the exact
 //! images of a charge in the corner of two grounded half-spaces. The approximation: the face is
@@ -59,9 +59,10 @@ mod multipole;
 use crate::laws::electrostatic::FengHays;
 use crate::laws::{COULOMB_K, EPSILON_0};
 use crate::neighbor::Domain;
+use crate::particles::Spheres;
+use crate::state::Env;
 use crate::vec3::{add, dot, scale, sub, Vec3};
-use crate::walls::WallShape;
-use crate::world::World;
+use crate::walls::{Electric, Wall, WallShape};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -168,8 +169,12 @@ pub struct FieldStage {
     pub spec: FieldSpec,
     /// The image plane: (point, unit normal into the domain), or none.
     pub plane: Option<(Vec3, Vec3)>,
-    /// The blade whose leading face holds images: (wall index, axis, sign of the face normal).
+    /// The blade whose leading face can hold images: (wall index, axis, sign of the face
+    /// normal). Whether it does is [`FieldStage::image_blade`].
     pub blade: Option<(usize, usize, f64)>,
+    /// The blade holds images only while its wall is grounded (the default choice of the
+    /// blade; a blade named by `image_blade` holds them whatever its wall's condition).
+    blade_if_grounded: bool,
     /// Cutoff actually used, m.
     pub cutoff_m: f64,
     /// Field of the other charges (with their images) at each particle, V/m, as last computed.
@@ -252,12 +257,11 @@ struct Cells {
 }
 
 impl FieldStage {
-    /// Resolves `spec` against a world (its walls and particle sizes).
-    pub fn new(spec: FieldSpec, world: &World) -> Result<Self, String> {
+    /// Resolves `spec` against a world (its walls, box and particle sizes).
+    pub fn new(spec: FieldSpec, env: &Env, s: &Spheres) -> Result<Self, String> {
         spec.validate()?;
         let find = |name: &str| {
-            world
-                .walls
+            env.walls
                 .iter()
                 .find(|w| w.name == name)
                 .map(|w| match &w.shape {
@@ -280,14 +284,14 @@ impl FieldStage {
         };
         if let Some((_, n)) = plane {
             for k in 0..3 {
-                if world.domain.periodic[k] && n[k].abs() > 1e-12 {
+                if env.domain.periodic[k] && n[k].abs() > 1e-12 {
                     return Err(
                         "field.image_plane: the image plane must be parallel to the periodic axes"
                             .into(),
                     );
                 }
             }
-            for w in &world.walls {
+            for w in env.walls {
                 if let WallShape::Plane(p) = &w.shape {
                     if dot(p.velocity, p.velocity) > 0.0 && plane.map(|(x, _)| x) == Some(p.point) {
                         return Err(format!(
@@ -298,18 +302,20 @@ impl FieldStage {
                 }
             }
         }
-        let blade = resolve_blade(spec.image_blade.as_deref(), world)?;
-        let dmax = 2.0 * world.spheres.radius.iter().cloned().fold(0.0, f64::max);
+        let blade = resolve_blade(spec.image_blade.as_deref(), env)?;
+        let blade_if_grounded = spec.image_blade.is_none();
+        let dmax = 2.0 * s.radius.iter().cloned().fold(0.0, f64::max);
         let mut cutoff = spec.cutoff_diameters * dmax;
         for k in 0..3 {
-            if world.domain.periodic[k] {
-                cutoff = cutoff.min(0.5 * world.domain.length(k));
+            if env.domain.periodic[k] {
+                cutoff = cutoff.min(0.5 * env.domain.length(k));
             }
         }
         Ok(FieldStage {
             spec,
             plane,
             blade,
+            blade_if_grounded,
             cutoff_m: cutoff,
             e_others: Vec::new(),
             ids: Vec::new(),
@@ -329,30 +335,39 @@ impl FieldStage {
         (self.grid.near_evals, self.grid.far_evals)
     }
 
-    /// Adds the electrostatic forces of the current state to `world.spheres.force`.
-    pub fn apply(&mut self, world: &mut World) {
+    /// The blade whose leading face holds images now, (wall index, axis, sign of the face
+    /// normal): the resolved blade, by default only while its wall is grounded
+    /// ([`crate::walls::Electric::Grounded`], read from the wall, so the order in which the
+    /// charge and field stages are switched on does not matter).
+    pub fn image_blade(&self, walls: &[Wall]) -> Option<(usize, usize, f64)> {
+        self.blade.filter(|&(w, _, _)| {
+            !self.blade_if_grounded || walls.get(w).map(|w| w.electric) == Some(Electric::Grounded)
+        })
+    }
+
+    /// Adds the electrostatic forces of the current state to `s.force`.
+    pub(crate) fn apply(&mut self, env: &Env, s: &mut Spheres) {
         let t0 = std::time::Instant::now();
-        let n = world.spheres.len();
-        let any = world.spheres.charge.iter().any(|&q| q != 0.0);
+        let n = s.len();
+        let any = s.charge.iter().any(|&q| q != 0.0);
         if !any {
             self.time_s += t0.elapsed().as_secs_f64();
             return;
         }
         // re-ordered particles: compared only after a list rebuild (the only place they move)
-        let reordered = if self.builds_seen != world.nlist.builds {
-            self.builds_seen = world.nlist.builds;
-            self.ids != world.spheres.id
+        let reordered = if self.builds_seen != env.nlist.builds {
+            self.builds_seen = env.nlist.builds;
+            self.ids != s.id
         } else {
             false
         };
         let stale = self.e_others.len() != n
             || reordered
-            || world.step >= self.last_update.saturating_add(self.spec.update_every)
-            || world.step < self.last_update;
+            || env.step >= self.last_update.saturating_add(self.spec.update_every)
+            || env.step < self.last_update;
         if stale {
-            self.update(world);
+            self.update(env, s);
         }
-        let s = &mut world.spheres;
         let pass = StepPass {
             plane: self.plane,
             fh: self.spec.feng_hays,
@@ -384,17 +399,14 @@ impl FieldStage {
     /// image of a charge further in front can lie next to a real particle and pull on it with
     /// a nearly singular force that the blade does not exert (the 4 m/s particles behind the
     /// blade of the charged spreading runs).
-    fn update(&mut self, world: &World) {
-        let s = &world.spheres;
+    fn update(&mut self, env: &Env, s: &Spheres) {
         let n = s.len();
         let mut e = std::mem::take(&mut self.e_others);
-        self.evaluate(world, &s.x, &s.charge, &mut e);
+        self.evaluate(env, s, &s.x, &s.charge, &mut e);
         // the images of the charges in front of the grounded blade, summed as sources of their own
-        if let Some((w, axis, sign)) = self.blade {
-            if let WallShape::Blade(b) = &world.walls[w].shape {
-                let t = world.time;
-                let lo: Vec3 = [0, 1, 2].map(|k| b.lo[k] + b.velocity[k] * t);
-                let hi: Vec3 = [0, 1, 2].map(|k| b.hi[k] + b.velocity[k] * t);
+        if let Some((w, axis, sign)) = self.image_blade(env.walls) {
+            if let WallShape::Blade(b) = &env.walls[w].shape {
+                let (lo, hi) = b.box_at(env.time);
                 let face = if sign > 0.0 { hi[axis] } else { lo[axis] };
                 let mut xe = s.x.clone();
                 let mut qe = vec![0.0; n];
@@ -402,7 +414,7 @@ impl FieldStage {
                     let (xi, qi) = (s.x[i], s.charge[i]);
                     let d = sign * (xi[axis] - face);
                     let beside = (0..3).all(|k| {
-                        k == axis || world.domain.periodic[k] || (xi[k] >= lo[k] && xi[k] <= hi[k])
+                        k == axis || env.domain.periodic[k] || (xi[k] >= lo[k] && xi[k] <= hi[k])
                     });
                     if qi != 0.0 && d > 0.0 && beside {
                         let mut xm = xi;
@@ -413,7 +425,7 @@ impl FieldStage {
                 }
                 if xe.len() > n {
                     let mut ei = Vec::new();
-                    self.evaluate(world, &xe, &qe, &mut ei);
+                    self.evaluate(env, s, &xe, &qe, &mut ei);
                     for i in 0..n {
                         if sign * (s.x[i][axis] - face) > 0.0 {
                             e[i] = add(e[i], ei[i]);
@@ -422,20 +434,20 @@ impl FieldStage {
                 }
             }
         }
-        remove_sibling_fields(world, &mut e);
+        remove_sibling_fields(env, s, &mut e);
         self.e_others = e;
         self.ids.clone_from(&s.id);
-        self.last_update = world.step;
+        self.last_update = env.step;
         self.updates += 1;
     }
 
-    /// Field at each of the first `world.spheres.len()` points of `xs` of every other source
+    /// Field at each of the first `s.len()` points of `xs` of every other source
     /// (`qs` ≠ 0) within the cutoff, with its image in the plate, by the stage's method.
-    fn evaluate(&mut self, world: &World, xs: &[Vec3], qs: &[f64], out: &mut Vec<Vec3>) {
-        let n = world.spheres.len();
+    fn evaluate(&mut self, env: &Env, s: &Spheres, xs: &[Vec3], qs: &[f64], out: &mut Vec<Vec3>) {
+        let n = s.len();
         if self.spec.method == FieldMethod::Multipole {
             self.grid.build(
-                &world.domain,
+                env.domain,
                 xs,
                 qs,
                 n,
@@ -447,14 +459,14 @@ impl FieldStage {
                 .fields(self.cutoff_m, self.spec.opening_ratio, self.plane, n, out);
             return;
         }
-        self.bin(&world.domain, xs, qs);
+        self.bin(env.domain, xs, qs);
         out.clear();
         out.resize(n, [0.0; 3]);
         let c = &self.cells;
         let rc2 = self.cutoff_m * self.cutoff_m;
-        let domain = &world.domain;
+        let domain = env.domain;
         let plane = self.plane;
-        let x = &world.spheres.x;
+        let x = &s.x;
         let field_at = |(i, e): (usize, &mut Vec3)| {
             *e = field_of_others(c, domain, plane, rc2, i as u32, x[i]);
         };
@@ -645,12 +657,12 @@ fn field_of_others(
 /// a fraction of a radius carry f ≈ k q²/a² ≈ 1e-6 N at q/m = 3e-4 C/kg: the clumps spun up to
 /// 1–2 m/s beside the blade. The sibling field also entered eq 10's polarisation term at the
 /// plate. The terms subtracted are those the sums added (same positions, minimum image).
-fn remove_sibling_fields(world: &World, e: &mut [Vec3]) {
-    let c = &world.clumps;
+fn remove_sibling_fields(env: &Env, s: &Spheres, e: &mut [Vec3]) {
+    let c = env.clumps;
     if c.start.len() < 2 {
         return;
     }
-    let (x, q) = (&world.spheres.x, &world.spheres.charge);
+    let (x, q) = (&s.x, &s.charge);
     for b in 0..c.start.len() - 1 {
         let m = &c.member[c.start[b] as usize..c.start[b + 1] as usize];
         for &i in m {
@@ -661,7 +673,7 @@ fn remove_sibling_fields(world: &World, e: &mut [Vec3]) {
                     continue;
                 }
                 let mut d = sub(x[i], x[j]);
-                world.domain.min_image(&mut d);
+                env.domain.min_image(&mut d);
                 let r2 = dot(d, d);
                 if r2 == 0.0 {
                     continue;
@@ -673,22 +685,23 @@ fn remove_sibling_fields(world: &World, e: &mut [Vec3]) {
     }
 }
 
-/// The blade named by `image_blade` (or, by default, the blade wall named "blade" when the
-/// charge stage grounds it): (wall index, axis of its leading face, sign of the face normal).
-fn resolve_blade(name: Option<&str>, world: &World) -> Result<Option<(usize, usize, f64)>, String> {
+/// The blade named by `image_blade` (or, by default, the moving blade wall named "blade"; it
+/// holds images while grounded, [`FieldStage::image_blade`]): (wall index, axis of its leading
+/// face, sign of the face normal).
+fn resolve_blade(name: Option<&str>, env: &Env) -> Result<Option<(usize, usize, f64)>, String> {
     let (name, explicit) = match name {
         Some("") => return Ok(None),
         Some(n) => (n, true),
         None => ("blade", false),
     };
-    let Some(w) = world.walls.iter().position(|w| w.name == name) else {
+    let Some(w) = env.walls.iter().position(|w| w.name == name) else {
         return if explicit {
             Err(format!("field.image_blade: no wall named `{name}`"))
         } else {
             Ok(None)
         };
     };
-    let WallShape::Blade(b) = &world.walls[w].shape else {
+    let WallShape::Blade(b) = &env.walls[w].shape else {
         return if explicit {
             Err(format!(
                 "field.image_blade: wall `{name}` is a plane, not a blade (planes hold images through image_plane)"
@@ -697,15 +710,6 @@ fn resolve_blade(name: Option<&str>, world: &World) -> Result<Option<(usize, usi
             Ok(None)
         };
     };
-    if !explicit {
-        let grounded = world
-            .charge
-            .as_ref()
-            .is_some_and(|c| c.model.grounded.iter().any(|g| g == name));
-        if !grounded {
-            return Ok(None);
-        }
-    }
     let v = b.velocity;
     let axis = (0..3)
         .max_by(|&a, &c| v[a].abs().total_cmp(&v[c].abs()))
@@ -719,7 +723,11 @@ fn resolve_blade(name: Option<&str>, world: &World) -> Result<Option<(usize, usi
             "field.image_blade: blade `{name}` does not move, so it has no leading face to hold images (set image_blade = \"\")"
         ));
     }
-    if world.domain.periodic[axis] {
+    if env.domain.periodic[axis] {
+        if !explicit {
+            // the default: a face normal to a periodic axis holds no images
+            return Ok(None);
+        }
         return Err(format!(
             "field.image_blade: blade `{name}` moves along a periodic axis; its image face must be normal to a bounded axis"
         ));

@@ -820,17 +820,10 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
     if let Some(v) = &cs.vdw {
         contact.extra.vdw = Some(v.term(&names)?);
     }
-    if let Some(c) = cs.capillary {
-        c.validate()
-            .map_err(|e| format!("contact.capillary: {e}"))?;
-        contact.extra.capillary = Some(c);
-    }
-    if let Some(c) = cs.contact_potential {
-        if !(c.gap_m > 0.0 && c.u_v.is_finite()) {
-            return Err("contact.contact_potential: need u_v finite and gap_m > 0".into());
-        }
-        contact.extra.contact_potential = Some(c);
-    }
+    contact.extra.capillary = cs.capillary;
+    contact.extra.contact_potential = cs.contact_potential;
+    // every switched-on term checks its parameters (the registry's ContactTerm::validate)
+    contact.validate()?;
     builder.model(contact);
     builder.dt(spec.dt).skin(spec.skin);
     if let Some(g) = spec.gravity {
@@ -852,8 +845,7 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
     if let Some(c) = &spec.charge {
         let walls: Vec<String> = world.walls.iter().map(|w| w.name.clone()).collect();
         let setup = c.resolve(base, &walls)?;
-        crate::charge::set_initial_charge(
-            &mut world,
+        world.set_initial_charge(
             setup.initial_q_per_m,
             setup.initial_bipolar,
             setup.initial_seed,

@@ -36,15 +36,55 @@ pub enum WallShape {
     Blade(Blade),
 }
 
-/// A wall with its material.
+/// The electrical boundary condition of a wall, read by the charge stage (a grounded wall is a
+/// sink of the relaxation) and the field stage (a grounded blade's leading face holds image
+/// charges).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
+pub enum Electric {
+    /// Does not conduct (glass, or a wall the model does not ground).
+    #[default]
+    Insulating,
+    /// Held at 0 V.
+    Grounded,
+}
+
+/// A wall with its material, motion law and electrical condition.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Wall {
     /// Name used in outputs (e.g. "floor", "blade").
     pub name: String,
-    /// Shape and motion.
+    /// Shape and motion law (a constant velocity).
     pub shape: WallShape,
     /// Material index into the world's material table.
     pub material: u16,
+    /// Electrical boundary condition (set from `[charge] grounded` by `World::enable_charge`).
+    pub electric: Electric,
+}
+
+impl Plane {
+    /// A point of the plane at time `t`, m (the motion law: p(t) = p(0) + v t).
+    #[inline(always)]
+    pub fn point_at(&self, t: f64) -> Vec3 {
+        [
+            self.point[0] + self.velocity[0] * t,
+            self.point[1] + self.velocity[1] * t,
+            self.point[2] + self.velocity[2] * t,
+        ]
+    }
+}
+
+impl Blade {
+    /// Lower and upper corner at time `t`, m (the motion law: corner(t) = corner(0) + v t).
+    #[inline(always)]
+    pub fn box_at(&self, t: f64) -> (Vec3, Vec3) {
+        let mut lo = [0.0; 3];
+        let mut hi = [0.0; 3];
+        for k in 0..3 {
+            lo[k] = self.lo[k] + self.velocity[k] * t;
+            hi[k] = self.hi[k] + self.velocity[k] * t;
+        }
+        (lo, hi)
+    }
 }
 
 /// Contact of a sphere with a wall: unit normal from the wall to the sphere, signed gap-overlap
@@ -72,6 +112,7 @@ impl Wall {
                 velocity: [0.0; 3],
             }),
             material,
+            electric: Electric::Insulating,
         }
     }
 
@@ -81,6 +122,7 @@ impl Wall {
             name: name.into(),
             shape: WallShape::Blade(Blade { lo, hi, velocity }),
             material,
+            electric: Electric::Insulating,
         }
     }
 
@@ -98,11 +140,7 @@ impl Wall {
     pub fn contact(&self, x: Vec3, r: f64, t: f64, range: f64) -> Option<WallContact> {
         match &self.shape {
             WallShape::Plane(p) => {
-                let q = [
-                    p.point[0] + p.velocity[0] * t,
-                    p.point[1] + p.velocity[1] * t,
-                    p.point[2] + p.velocity[2] * t,
-                ];
+                let q = p.point_at(t);
                 let d = dot(sub(x, q), p.normal);
                 let delta = r - d;
                 if delta > -range {
@@ -116,12 +154,7 @@ impl Wall {
                 }
             }
             WallShape::Blade(b) => {
-                let mut lo = [0.0; 3];
-                let mut hi = [0.0; 3];
-                for k in 0..3 {
-                    lo[k] = b.lo[k] + b.velocity[k] * t;
-                    hi[k] = b.hi[k] + b.velocity[k] * t;
-                }
+                let (lo, hi) = b.box_at(t);
                 // quick reject
                 for k in 0..3 {
                     if x[k] < lo[k] - r - range || x[k] > hi[k] + r + range {

@@ -3,7 +3,7 @@
 //! leak time, charging independent of the softened modulus, the image force on a falling
 //! charged particle, the field stage against the O(N²) direct sum, thread independence.
 
-use dem::charge::{set_initial_charge, ChargeModel, RelaxSolver};
+use dem::charge::{ChargeModel, RelaxSolver};
 use dem::contact::vdw::Vdw;
 use dem::field::{FieldMethod, FieldSpec};
 use dem::laws::charge::{hertz_impact_max_area, self_capacitance, CondenserModel};
@@ -175,7 +175,7 @@ fn charge_is_conserved_to_round_off_without_sinks() {
         }
     }
     let mut w = b.build().unwrap();
-    set_initial_charge(&mut w, 1e-5, true, 9);
+    w.set_initial_charge(1e-5, true, 9);
     let mut m = charge_model(4.0 / 100.0, 0.0, &[]);
     m.particle_contact_potential_v = 0.8;
     m.breakdown = false;
@@ -529,7 +529,7 @@ fn charged_cloud(n: usize, seed: u64) -> World {
     }
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
     let mut w = b.build().unwrap();
-    set_initial_charge(&mut w, 1e-5, true, seed);
+    w.set_initial_charge(1e-5, true, seed);
     w
 }
 
@@ -778,7 +778,7 @@ fn fused_pass_against_reference(mut w: World, l: f64, steps: usize) -> (usize, u
     use dem::contact::hertz::hertz_normal_force;
     use dem::laws::charge::hertz_contact_area;
     use std::collections::HashMap;
-    set_initial_charge(&mut w, 1e-5, true, 4);
+    w.set_initial_charge(1e-5, true, 4);
     let (k_eff, z0, vc) = (0.7, 300e-9, 0.8);
     let mut m = charge_model(0.0, 0.0, &[]);
     m.condenser.efficiency = k_eff;
@@ -926,7 +926,7 @@ fn peer_bed(k: u32) -> World {
     let mut w = dem::scenario::load(std::path::Path::new(path))
         .expect("peer bed scenario")
         .world;
-    set_initial_charge(&mut w, 1e-5, true, 1);
+    w.set_initial_charge(1e-5, true, 1);
     let mut m = ChargeModel::new(
         CondenserModel {
             efficiency: 1.0,
@@ -1330,7 +1330,7 @@ fn initial_charge_is_one_per_body_shared_by_capacitance() {
     }
     let mut w = b.build().unwrap();
     let qm = 1e-5;
-    set_initial_charge(&mut w, qm, true, 3);
+    w.set_initial_charge(qm, true, 3);
     // the union's volume: two spheres less their lens, π (r1 + r2 − d)² (d² + 2d(r1 + r2)
     // − 3(r1 − r2)²)/(12 d)
     let lens = PI * (r1 + r2 - d).powi(2) * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2).powi(2))

@@ -98,7 +98,7 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
     let mut a = w.clone();
     a.enable_field(FieldSpec::default()).unwrap();
     assert!(
-        a.field.as_ref().unwrap().blade.is_none(),
+        a.field.as_ref().unwrap().image_blade(&a.walls).is_none(),
         "no charge stage: not grounded"
     );
     let e = w
@@ -130,7 +130,7 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
     g.enable_charge(m).unwrap();
     g.enable_field(FieldSpec::default()).unwrap();
     assert!(
-        g.field.as_ref().unwrap().blade.is_some(),
+        g.field.as_ref().unwrap().image_blade(&g.walls).is_some(),
         "grounded blade holds images"
     );
     // a blade at rest has no leading face: none by default, refused when named
@@ -138,7 +138,7 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
         b.velocity = [0.0; 3];
     }
     g.enable_field(FieldSpec::default()).unwrap();
-    assert!(g.field.as_ref().unwrap().blade.is_none());
+    assert!(g.field.as_ref().unwrap().image_blade(&g.walls).is_none());
     let e = g
         .enable_field(FieldSpec {
             image_blade: Some("blade".into()),
@@ -146,6 +146,55 @@ fn blade_images_default_to_a_grounded_blade_and_bad_names_are_refused() {
         })
         .unwrap_err();
     assert!(e.contains("does not move"), "{e}");
+}
+
+/// The blade's electrical condition is a property of its wall: switching the field stage on
+/// before the charge stage grounds the blade gives the same images and forces as the other
+/// order (the field stage reads the wall each time it recomputes the field).
+#[test]
+fn field_before_charge_keeps_the_grounded_blade_images() {
+    let model = || {
+        let mut m = dem::charge::ChargeModel::new(
+            dem::laws::charge::CondenserModel {
+                efficiency: 1.0,
+                contact_potential_v: 0.5,
+                gap_m: 300e-9,
+            },
+            5710.5,
+        );
+        m.grounded = vec!["plate".into(), "blade".into()];
+        m
+    };
+    let spec = FieldSpec {
+        image_plane: Some(String::new()),
+        ..FieldSpec::default()
+    };
+    let w = world(150e-6, 300e-6, 150e-6);
+    let mut charge_first = w.clone();
+    charge_first.enable_charge(model()).unwrap();
+    charge_first.enable_field(spec.clone()).unwrap();
+    charge_first.compute_forces();
+    let mut field_first = w.clone();
+    field_first.enable_field(spec.clone()).unwrap();
+    field_first.enable_charge(model()).unwrap();
+    field_first.compute_forces();
+    let mut insulating = w.clone();
+    insulating.enable_field(spec).unwrap();
+    insulating.compute_forces();
+    assert_eq!(
+        field_first.walls[1].electric,
+        dem::walls::Electric::Grounded
+    );
+    assert!(field_first
+        .field
+        .as_ref()
+        .unwrap()
+        .image_blade(&field_first.walls)
+        .is_some());
+    assert_eq!(field_first.spheres.force[0], charge_first.spheres.force[0]);
+    // the image attracts the charge towards the blade face (−x): absent on an insulating blade
+    let image_fx = field_first.spheres.force[0][0] - insulating.spheres.force[0][0];
+    assert!(image_fx < 0.0, "blade image force {image_fx} N");
 }
 
 /// Cost of the blade images (prints a table; `cargo test -p dem --release --test field_blade
@@ -184,7 +233,7 @@ fn blade_image_cost() {
             p,
         ));
         let mut w = b.build().unwrap();
-        dem::charge::set_initial_charge(&mut w, 1e-5, true, 5);
+        w.set_initial_charge(1e-5, true, 5);
         let spec = FieldSpec {
             image_blade: Some(if blade_images {
                 "blade".into()

@@ -7,7 +7,6 @@
 //! same cutoff (5 D_max). The bounds below are the ones docs/charge-in-dem.md states.
 //! `cargo test -p dem --release --test field_multipole -- --nocapture` prints the table.
 
-use dem::charge::set_initial_charge;
 use dem::field::{FieldMethod, FieldSpec};
 use dem::world::World;
 use std::path::Path;
@@ -55,7 +54,7 @@ fn pct(e: &[f64], p: f64) -> f64 {
 #[test]
 fn multipole_field_is_within_the_stated_bound_of_the_direct_sum() {
     let mut w = peer_bed();
-    set_initial_charge(&mut w, 1e-5, true, 7);
+    w.set_initial_charge(1e-5, true, 7);
     let spec = |method, cut: f64| FieldSpec {
         cutoff_diameters: cut,
         update_every: 1,
@@ -137,7 +136,7 @@ fn multipole_expansion_error_alone_is_within_its_bound() {
     }
     b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], p));
     let mut w = b.build().unwrap();
-    set_initial_charge(&mut w, 1e-5, true, 3);
+    w.set_initial_charge(1e-5, true, 3);
     let spec = |method| FieldSpec {
         // 30 x 90 um = 2.7 mm > the heap's diagonal (2.5 mm); cells of 170 um
         cutoff_diameters: 30.0,
@@ -180,7 +179,7 @@ fn multipole_expansion_error_alone_is_within_its_bound() {
 #[ignore]
 fn field_evaluation_cost() {
     let mut w = peer_bed();
-    set_initial_charge(&mut w, 1e-5, true, 3);
+    w.set_initial_charge(1e-5, true, 3);
     let repeat: usize = std::env::var("FIELD_COST_REPEAT")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -209,7 +208,7 @@ fn field_evaluation_cost() {
 #[test]
 fn field_is_bit_identical_on_one_and_two_threads() {
     let mut w = peer_bed();
-    set_initial_charge(&mut w, 1e-5, true, 9);
+    w.set_initial_charge(1e-5, true, 9);
     let mut mixed = w.clone();
     for (i, q) in mixed.spheres.charge.iter_mut().enumerate() {
         if i % 7 == 3 {

@@ -22,7 +22,7 @@
 //! ratio of the electrostatic force on a particle, |q_i (E_i + E_image,i)|, to its DMT pull-off
 //! against an equal sphere, F_DMT = 4πγR* = 2πγR_i (γ the powder's surface energy).
 
-use dem::charge::{set_initial_charge, ChargeModel};
+use dem::charge::ChargeModel;
 use dem::field::FieldSpec;
 use dem::laws::EPSILON_0;
 use dem::measure::stats;
@@ -126,7 +126,7 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
         field.update_every = k;
     }
     if c.initial_q_per_m_c_kg != 0.0 {
-        set_initial_charge(world, c.initial_q_per_m_c_kg, c.initial_bipolar, spec.seed);
+        world.set_initial_charge(c.initial_q_per_m_c_kg, c.initial_bipolar, spec.seed);
         notes.push(format!(
             "initial charge: q/m = {} C/kg on every particle{}, capped at air breakdown by the charge stage's first step (the excess counted as lost to the gas)",
             c.initial_q_per_m_c_kg,

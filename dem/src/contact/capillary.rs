@@ -27,7 +27,8 @@
 //! Willett C.D., Adams M.J., Johnson S.A., Seville J.P.K. (2000) Langmuir 16, 9396–9405.
 
 use super::extra::{PairBodies, PairTerm};
-use super::{ContactGeometry, PairCoeffs};
+use super::terms::{ContactTerm, Param, Slot};
+use super::{ContactGeometry, ContactHistory, PairCoeffs};
 use crate::laws::capillary::{
     condensed_volume, CapillaryBridge, WATER_KELVIN_LENGTH_M, WATER_SURFACE_TENSION,
 };
@@ -124,12 +125,56 @@ impl Capillary {
     }
 }
 
-impl PairTerm for Capillary {
+impl ContactTerm for Capillary {
     const NAME: &'static str = "capillary";
+    const SLOT: Slot = Slot::Extra;
+    const PARAMS: &'static [Param] = &[
+        Param {
+            name: "relative_humidity",
+            unit: "1",
+            doc: "relative humidity, in (0, 1)",
+        },
+        Param {
+            name: "contact_angle_rad",
+            unit: "rad",
+            doc: "contact angle θ, in [0, π/2)",
+        },
+        Param {
+            name: "surface_tension_n_per_m",
+            unit: "N/m",
+            doc: "surface tension γ of the liquid, > 0",
+        },
+        Param {
+            name: "kelvin_length_m",
+            unit: "m",
+            doc: "Kelvin length γ V_m/(R_g T), > 0",
+        },
+        Param {
+            name: "asperity_m",
+            unit: "m",
+            doc: "asperity gap added to the surface gap, >= 0",
+        },
+    ];
+    /// The bridge flag [`ContactHistory::liquid_bridge`].
+    const HISTORY_LEN: usize = 1;
+    const BEYOND_CONTACT: bool = true;
+    fn validate(&self) -> Result<(), String> {
+        Capillary::validate(self).map_err(|e| format!("contact.capillary: {e}"))
+    }
+}
+
+impl PairTerm for Capillary {
     /// The rupture gap grows with R*; bounded here by that of a 1 mm sphere pair so the
     /// neighbour list reaches every bridge of ordinary powders.
     fn range(&self, _c: &PairCoeffs) -> f64 {
         self.bridge(1e-3).rupture_gap(1e-3) + self.asperity_m
+    }
+    /// The hysteresis: the bridge state after this step ([`Capillary::bridge_state`]) into
+    /// the contact's history and the geometry.
+    #[inline(always)]
+    fn update_history(&self, h: &mut ContactHistory, g: &mut ContactGeometry) {
+        h.liquid_bridge = self.bridge_state(h.liquid_bridge, g);
+        g.liquid_bridge = h.liquid_bridge;
     }
     /// The bridge's attraction when a bridge joins the pair ([`ContactGeometry::liquid_bridge`]),
     /// at the gap [`Capillary::bridge_gap`]; 0 otherwise.

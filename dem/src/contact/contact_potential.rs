@@ -5,6 +5,7 @@
 //! See [`crate::laws::electrostatic::contact_potential_attraction`].
 
 use super::extra::{PairBodies, PairTerm};
+use super::terms::{ContactTerm, Param, Slot};
 use super::{ContactGeometry, PairCoeffs};
 use crate::laws::electrostatic::contact_potential_attraction;
 use serde::{Deserialize, Serialize};
@@ -19,8 +20,33 @@ pub struct ContactPotential {
     pub gap_m: f64,
 }
 
-impl PairTerm for ContactPotential {
+impl ContactTerm for ContactPotential {
     const NAME: &'static str = "contact_potential";
+    const SLOT: Slot = Slot::Extra;
+    const PARAMS: &'static [Param] = &[
+        Param {
+            name: "u_v",
+            unit: "V",
+            doc: "potential difference U, finite",
+        },
+        Param {
+            name: "gap_m",
+            unit: "m",
+            doc: "effective gap z, > 0",
+        },
+    ];
+    const HISTORY_LEN: usize = 0;
+    const BEYOND_CONTACT: bool = false;
+    fn validate(&self) -> Result<(), String> {
+        if self.gap_m > 0.0 && self.u_v.is_finite() {
+            Ok(())
+        } else {
+            Err("contact.contact_potential: need u_v finite and gap_m > 0".into())
+        }
+    }
+}
+
+impl PairTerm for ContactPotential {
     fn range(&self, _c: &PairCoeffs) -> f64 {
         0.0
     }

@@ -17,8 +17,10 @@ pub mod damping;
 pub mod dmt;
 pub mod extra;
 pub mod hertz;
+pub mod hook;
 pub mod mindlin;
 pub mod rolling;
+pub mod terms;
 pub mod twisting;
 pub mod vdw;
 
@@ -27,7 +29,7 @@ use crate::vec3::{add, cross, dot, scale, sub, Vec3};
 use serde::{Deserialize, Serialize};
 
 pub use damping::DampingLaw;
-pub use extra::ExtraTerms;
+pub use extra::{ExtraTable, ExtraTerms};
 pub use rolling::RollingLaw;
 
 /// Which contact terms are on, and their model constants (the scenario's `[contact]` table).
@@ -177,6 +179,70 @@ pub struct ContactGeometry {
     pub liquid_bridge: bool,
 }
 
+/// One body of a contact as the geometry builder reads it: radius, the mass the contact laws
+/// see ([`crate::world::World::contact_mass`]), centre velocity and angular velocity.
+#[derive(Debug, Clone, Copy)]
+pub struct Side {
+    /// Radius, m.
+    pub radius: f64,
+    /// Contact mass, kg.
+    pub mass: f64,
+    /// Centre velocity, m/s.
+    pub v: Vec3,
+    /// Angular velocity, rad/s.
+    pub omega: Vec3,
+}
+
+impl ContactGeometry {
+    /// The geometry of the pair (i, j) whose centres are `r` > 0 apart along the minimum-image
+    /// separation `d` = x_i − x_j: the one builder of every particle–particle consumer (the pair
+    /// loop, [`crate::world::World::for_each_contact`], `for_each_contact_force`). The
+    /// liquid-bridge flag starts false; [`evaluate`] sets it from the contact's history.
+    #[inline(always)]
+    pub fn pair(d: Vec3, r: f64, i: Side, j: Side) -> Self {
+        let rinv = 1.0 / r;
+        let n = [d[0] * rinv, d[1] * rinv, d[2] * rinv];
+        let (ri, rj) = (i.radius, j.radius);
+        let delta = ri + rj - r;
+        let (wi, wj) = (i.omega, j.omega);
+        ContactGeometry {
+            n,
+            delta,
+            r_eff: ri * rj / (ri + rj),
+            m_eff: i.mass * j.mass / (i.mass + j.mass),
+            lever_i: ri - 0.5 * delta,
+            lever_j: rj - 0.5 * delta,
+            vr: sub(i.v, j.v),
+            wr: [
+                ri * wi[0] + rj * wj[0],
+                ri * wi[1] + rj * wj[1],
+                ri * wi[2] + rj * wj[2],
+            ],
+            relrot: sub(wi, wj),
+            liquid_bridge: false,
+        }
+    }
+
+    /// The geometry of a particle against a wall (infinite mass and radius: R* = r, m* = m;
+    /// the wall's velocity at the contact): the one builder of the wall loop and
+    /// [`crate::world::World::for_each_wall_contact_force`].
+    #[inline(always)]
+    pub fn wall(c: &crate::walls::WallContact, i: Side) -> Self {
+        ContactGeometry {
+            n: c.n,
+            delta: c.delta,
+            r_eff: i.radius,
+            m_eff: i.mass,
+            lever_i: i.radius - 0.5 * c.delta,
+            lever_j: 0.0,
+            vr: sub(i.v, c.velocity),
+            wr: scale(i.omega, i.radius),
+            relrot: i.omega,
+            liquid_bridge: false,
+        }
+    }
+}
+
 /// Per-contact history: springs and the contact's age, cleared when the pair separates, and
 /// the pair's liquid bridge, which outlives the contact until it ruptures.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -226,7 +292,68 @@ pub struct PairOut {
     pub normal: f64,
 }
 
-/// Evaluates the contact terms for a pair in contact (δ > 0) and updates its history.
+/// Everything the step does to one visited pair or particle–wall slot at geometry `g`, in the
+/// one order every consumer shares (the pair loop, the wall loop and the force visitors):
+/// 1. the liquid bridge's state from the contact's history (capillary hysteresis), into `h`
+///    and `g`;
+/// 2. the extra terms' normal force ([`ExtraTerms::normal_force`], `bodies` read only when a
+///    term is on);
+/// 3. apart (δ ≤ 0): the springs are cleared ([`ContactHistory::separate`]) and only the extra
+///    force acts, along n (None when it is zero);
+/// 4. in contact: the contact laws of [`resolve`], with the extra force handed to F_n and to
+///    F_n,crit.
+///
+/// The visitors call it with `dt` = 0 on a copy of the history, so that they report the force
+/// the step applies without advancing a spring.
+#[inline(always)]
+pub fn evaluate(
+    model: &ContactModel,
+    c: &PairCoeffs,
+    g: &mut ContactGeometry,
+    h: &mut ContactHistory,
+    dt: f64,
+    bodies: impl FnOnce() -> extra::PairBodies,
+) -> Option<PairOut> {
+    evaluate_with(model, &model.extra, c, g, h, dt, bodies)
+}
+
+/// [`evaluate`] with the extra slot's terms taken from `extra` instead of `model.extra`: the
+/// extension point of a table of terms built outside the crate with [`crate::pair_terms!`].
+#[inline(always)]
+pub fn evaluate_with<X: ExtraTable>(
+    model: &ContactModel,
+    extra: &X,
+    c: &PairCoeffs,
+    g: &mut ContactGeometry,
+    h: &mut ContactHistory,
+    dt: f64,
+    bodies: impl FnOnce() -> extra::PairBodies,
+) -> Option<PairOut> {
+    // the extra terms' history first (the capillary bridge's hysteresis)
+    extra.update_history(h, g);
+    let extra = if extra.is_empty() {
+        0.0
+    } else {
+        extra.normal_force(g, c, &bodies())
+    };
+    if g.delta <= 0.0 {
+        if h.age > 0.0 {
+            h.separate();
+        }
+        if extra == 0.0 {
+            return None;
+        }
+        return Some(PairOut {
+            force: scale(g.n, extra),
+            normal: extra,
+            ..Default::default()
+        });
+    }
+    Some(resolve(model, c, g, h, dt, extra))
+}
+
+/// Evaluates the contact terms for a pair in contact (δ > 0) and updates its history: the
+/// slots of [`terms`] in their fixed order, the hand-offs explicit.
 /// `extra_fn` is the normal force of the extra terms (already evaluated by the caller).
 #[inline(always)]
 pub fn resolve(
@@ -238,17 +365,16 @@ pub fn resolve(
     extra_fn: f64,
 ) -> PairOut {
     let n = g.n;
-    let delta = g.delta;
-    // normal: Hertz
-    let a = hertz::hertz_contact_radius(g.r_eff, delta);
-    let kn = 4.0 / 3.0 * c.e_star * a; // secant stiffness, F = kn δ
-    let f_hertz = kn * delta;
-    // damping
+    // normal: Hertz → a, k_n, F_Hertz
+    let normal = terms::Hertz::normal(c, g);
+    let a = normal.a;
+    let f_hertz = normal.force;
+    // damping: η_n at k_n
     let vn = dot(g.vr, n);
-    let eta_n = damping::normal_damping(c.c_hat, g.m_eff, kn);
+    let eta_n = terms::Viscoelastic::eta(c, g, normal.kn);
     let f_damp = -eta_n * vn;
-    // cohesion: DMT
-    let f_pull = dmt::dmt_pull_off(c.surface_energy, g.r_eff);
+    // cohesion: DMT pull-off
+    let f_pull = terms::Dmt::pull_off(c, g);
     let f_n = f_hertz - f_pull + f_damp + extra_fn;
     // hand-off: the Coulomb limit of every spring
     let f_cohesive = f_pull + (-extra_fn).max(0.0);
@@ -260,51 +386,23 @@ pub fn resolve(
     let mut torque_j = [0.0; 3];
 
     if model.tangential {
-        // relative velocity of the contact point, tangential part
-        let vt = sub(g.vr, scale(n, vn));
-        let vtr = sub(vt, cross(g.wr, n));
-        let kt = mindlin::mindlin_stiffness(c.g_star, a);
-        let eta_t = c.t_damp_ratio * eta_n;
-        let ft = mindlin::spring_slider(&mut h.tangential, n, vtr, dt, kt, eta_t, c.mu_s * fn_crit);
-        force = add(force, ft);
-        let tor = cross(n, ft);
+        // tangential: Mindlin, bounded by μ_s F_n,crit; hands k_t, η_t to twisting
+        let t = terms::Mindlin::force(c, g, &mut h.tangential, a, vn, eta_n, fn_crit, dt);
+        force = add(force, t.force);
+        let tor = cross(n, t.force);
         torque_i = scale(tor, -g.lever_i);
         torque_j = scale(tor, -g.lever_j);
         if model.twisting {
-            let w_tw = dot(g.relrot, n);
-            let m = twisting::marshall_twist(&mut h.twist, w_tw, dt, kt, eta_t, a, c.mu_s, fn_crit);
+            let m = terms::Marshall::moment(c, g, &mut h.twist, &t, a, fn_crit, dt);
             torque_i = add(torque_i, scale(n, m));
             torque_j = sub(torque_j, scale(n, m));
         }
     }
 
-    match model.rolling {
-        RollingLaw::Off => {}
-        RollingLaw::Sds { k_roll, gamma_roll } => {
-            let vroll = scale(cross(g.relrot, n), g.r_eff);
-            let fr = mindlin::spring_slider(
-                &mut h.rolling,
-                n,
-                vroll,
-                dt,
-                k_roll,
-                gamma_roll,
-                c.mu_r * fn_crit,
-            );
-            let tr = scale(cross(n, fr), g.r_eff);
-            torque_i = add(torque_i, tr);
-            torque_j = sub(torque_j, tr);
-        }
-        RollingLaw::Epsd { damping_ratio } => {
-            let vroll = scale(cross(g.relrot, n), g.r_eff);
-            let kr = rolling::epsd_stiffness(c.mu_r, 2.0 * c.e_star * a);
-            let eta_r = 2.0 * damping_ratio * (g.m_eff * kr).sqrt();
-            let fr =
-                mindlin::spring_slider(&mut h.rolling, n, vroll, dt, kr, eta_r, c.mu_r * fn_crit);
-            let tr = scale(cross(n, fr), g.r_eff);
-            torque_i = add(torque_i, tr);
-            torque_j = sub(torque_j, tr);
-        }
+    // rolling: bounded by μ_r F_n,crit
+    if let Some(tr) = model.rolling.torque(c, g, &mut h.rolling, a, fn_crit, dt) {
+        torque_i = add(torque_i, tr);
+        torque_j = sub(torque_j, tr);
     }
 
     PairOut {

@@ -11,6 +11,7 @@
 //! that switches both on for a material pair unless `allow_double_count = true` says so.
 
 use super::extra::{PairBodies, PairTerm};
+use super::terms::{ContactTerm, Param, Slot};
 use super::{ContactGeometry, ContactModel, PairCoeffs};
 use crate::laws::vdw::VanDerWaals;
 use serde::{Deserialize, Serialize};
@@ -66,8 +67,44 @@ impl Vdw {
     }
 }
 
-impl PairTerm for Vdw {
+impl ContactTerm for Vdw {
     const NAME: &'static str = "vdw";
+    const SLOT: Slot = Slot::Extra;
+    const PARAMS: &'static [Param] = &[
+        Param {
+            name: "hamaker_j",
+            unit: "J",
+            doc: "Hamaker constant, > 0 (per material pair in `pairs`)",
+        },
+        Param {
+            name: "s0_m",
+            unit: "m",
+            doc: "cut-off separation s0, > 0",
+        },
+        Param {
+            name: "s_max_m",
+            unit: "m",
+            doc: "range s_max beyond which the force is zero",
+        },
+    ];
+    const HISTORY_LEN: usize = 0;
+    const BEYOND_CONTACT: bool = true;
+    fn validate(&self) -> Result<(), String> {
+        self.law
+            .validate()
+            .map_err(|e| format!("contact.vdw: {e}"))?;
+        match self
+            .hamaker_table
+            .iter()
+            .find(|h| !h.is_nan() && !(**h > 0.0))
+        {
+            Some(h) => Err(format!("contact.vdw: hamaker_j must be > 0 J, got {h}")),
+            None => Ok(()),
+        }
+    }
+}
+
+impl PairTerm for Vdw {
     fn range(&self, _c: &PairCoeffs) -> f64 {
         self.law.range()
     }

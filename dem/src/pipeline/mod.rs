@@ -1,0 +1,552 @@
+//! The pipeline: the ordered, named, timed stages that advance a [`World`]'s state by one step,
+//! and their scratch. Each stage is a function over explicit borrows of the state (the charge
+//! and field stages see it through [`crate::state::Env`]); nothing is taken out of the world
+//! and put back.
+//!
+//! One step, in this order ([`STEP`]; velocity Verlet):
+//! 1. **integrate** — half kick and drift of the spheres, v += ½dt F/m, x += dt v,
+//!    ω += ½dt T/I ([`integrate`]); clumps are kicked with their members' wrench, drifted
+//!    (translation, and rotation by the symplectic splitting of [`crate::rigid::rotation`]) and
+//!    their members placed rigidly; time and step advance;
+//! 2. **neighbors** — the Verlet list rebuilt (periodic positions wrapped, particles re-ordered
+//!    every `sort_every` steps) when a particle moved more than skin/2 ([`neighbors`]);
+//! 3. **pairs** — gravity, then every listed pair: geometry built once, the contact model
+//!    ([`crate::contact::evaluate`]), and, with the charge stage on, its per-contact pass as
+//!    the loop's [`crate::contact::hook::PairHook`] ([`pairs`]);
+//! 4. **walls** — every particle against every wall, through the same contact model; with the
+//!    charge stage on, each (particle, wall) slot's overlap and approach speed are written for
+//!    it ([`walls`]);
+//! 5. **field** — the electrostatic forces of the particle charges ([`crate::field`]);
+//! 6. **clumps** — the members' forces and torques summed to each clump in a fixed order;
+//! 7. **charge** — the contact charging, relaxation through the films and breakdown from
+//!    what the pair and wall loops saw this step ([`crate::charge`]);
+//! 8. **integrate** — the second half kick (clumps: their members' velocities set), then the
+//!    guards: a non-finite state names the particle and the stage whose force on it is not
+//!    finite ([`Stage`]); an overlap above `max_overlap_fraction` of the radius names the
+//!    particle and the likely cause.
+//!
+//! The first step of a run (and the first after a change that invalidates the forces) first
+//! evaluates stages 3–6 at the initial state without advancing any spring (no time has
+//! passed); [`World::compute_forces`] does the same on demand. A step with dt = 0 moves nothing
+//! and only refreshes the forces (and, with the charge stage on, runs its pass at dt = 0).
+//!
+//! Rigid multi-sphere clumps ([`crate::rigid::clumps`]): their members are ordinary spheres of
+//! the contact loops. Intra-clump pairs are left out of the neighbour list when it is built.
+//! The damping of a contact sees the clump's mass as the member's mass
+//! ([`World::contact_mass`]); the time step is the Rayleigh time of the smallest sphere,
+//! members included.
+//!
+//! Determinism: pair forces are summed to each particle in the order of the pair list, which is
+//! a pure function of the state. With one thread the loop scatters directly; with more threads
+//! the pairs are evaluated in parallel into a buffer and gathered per particle in the same
+//! order, so 1 and N threads give bit-identical results (tested).
+
+pub(crate) mod integrate;
+pub(crate) mod neighbors;
+pub(crate) mod pairs;
+pub(crate) mod walls;
+
+#[cfg(test)]
+mod tests;
+
+use crate::contact::hook::NoHook;
+use crate::particles::Spheres;
+use crate::rigid::clumps::clump_of;
+use crate::vec3::{scale, Vec3};
+use crate::world::{env, StabilityError, StepStats, World};
+use pairs::{PairBuf, PairCtx};
+use rayon::prelude::*;
+use std::fmt;
+use walls::WallCtx;
+
+/// A named stage of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Velocity-Verlet kicks and drift (spheres and clumps).
+    Integrate,
+    /// Neighbour-list rebuild and re-ordering.
+    Neighbors,
+    /// Gravity and particle–particle contact forces (with the charge stage's per-contact pass).
+    Pairs,
+    /// Particle–wall contact forces.
+    Walls,
+    /// Electrostatic field forces.
+    Field,
+    /// Clump wrenches.
+    Clumps,
+    /// Charging, relaxation, breakdown.
+    Charge,
+}
+
+impl Stage {
+    /// The stage's name in messages and timers.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Integrate => "integrate",
+            Stage::Neighbors => "neighbors",
+            Stage::Pairs => "pairs",
+            Stage::Walls => "walls",
+            Stage::Field => "field",
+            Stage::Clumps => "clumps",
+            Stage::Charge => "charge",
+        }
+    }
+}
+
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The stages of one step, in order (a stage that is off — no walls, no field, no clumps, no
+/// charge — is skipped).
+pub const STEP: [Stage; 8] = [
+    Stage::Integrate,
+    Stage::Neighbors,
+    Stage::Pairs,
+    Stage::Walls,
+    Stage::Field,
+    Stage::Clumps,
+    Stage::Charge,
+    Stage::Integrate,
+];
+
+/// Timers per stage, s (wall clock, not part of the state). The field and charge stages keep
+/// their own (`FieldStage::time_s`, `ChargeStage::time_s`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StageTimes {
+    /// Integration.
+    pub integrate: f64,
+    /// Neighbour list.
+    pub neighbor: f64,
+    /// Pair forces.
+    pub pairs: f64,
+    /// Wall forces.
+    pub walls: f64,
+}
+
+/// The pipeline's scratch: buffers reused from step to step (not part of the state).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch {
+    /// Per-pair results of the parallel pair loop.
+    buf: Vec<PairBuf>,
+    /// The stages run, in order (tests only).
+    #[cfg(test)]
+    pub(crate) trace: Vec<Stage>,
+}
+
+impl Scratch {
+    #[inline(always)]
+    fn enter(&mut self, _stage: Stage) {
+        #[cfg(test)]
+        self.trace.push(_stage);
+    }
+}
+
+/// True when the current rayon pool has more than one thread.
+#[inline]
+pub(crate) fn parallel() -> bool {
+    rayon::current_num_threads() > 1
+}
+
+impl World {
+    /// Advances one time step: the stages of [`STEP`], in order.
+    pub fn step(&mut self) -> Result<(), StabilityError> {
+        if !self.forces_valid {
+            // setup: forces of the initial state, springs not advanced (no time has passed)
+            self.compute_forces_with(0.0, false);
+            self.forces_valid = true;
+            if let Some(i) = first_non_finite_force(&self.spheres) {
+                return Err(self.non_finite_error_at(i));
+            }
+        }
+        let t0 = std::time::Instant::now();
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let par = parallel();
+        self.scratch.enter(Stage::Integrate);
+        integrate::kick_drift(&mut self.spheres, dt, par);
+        if !self.clumps.is_empty() {
+            // clumps: kick with the members' wrench, drift, move the members rigidly
+            self.clumps.kick_drift(half, Some(dt));
+            self.clumps.place(&mut self.spheres, &self.domain, true);
+        }
+        self.time += dt;
+        self.step += 1;
+        let t1 = std::time::Instant::now();
+        self.times.integrate += (t1 - t0).as_secs_f64();
+        self.scratch.enter(Stage::Neighbors);
+        let d2 = self.nlist.max_displacement_sq(&self.spheres.x);
+        if 4.0 * d2 > self.skin * self.skin || !d2.is_finite() {
+            if !d2.is_finite() {
+                return Err(self.non_finite_error());
+            }
+            let sort = self.sort_every > 0 && self.step - self.last_sort >= self.sort_every;
+            if let Err(msg) = neighbors::rebuild(self, sort) {
+                return Err(StabilityError {
+                    step: self.step,
+                    particle_id: 0,
+                    message: format!("{} stage: {msg}", Stage::Neighbors),
+                });
+            }
+        } else {
+            self.times.neighbor += t1.elapsed().as_secs_f64();
+        }
+        // the charge stage's per-contact pass runs inside the pair and wall loops; its
+        // transfers, relaxation and breakdown follow the forces
+        self.compute_forces_with(dt, true);
+        if let Some(c) = self.charge.as_mut() {
+            self.scratch.enter(Stage::Charge);
+            let r = c.apply(&env!(self), &mut self.spheres, dt);
+            if let Err(message) = r {
+                return Err(StabilityError {
+                    step: self.step,
+                    particle_id: 0,
+                    message,
+                });
+            }
+        }
+        let t2 = std::time::Instant::now();
+        self.scratch.enter(Stage::Integrate);
+        let bad = integrate::kick(&mut self.spheres, half, par);
+        let bad = bad
+            || (!self.clumps.is_empty() && {
+                self.clumps.kick_drift(half, None);
+                self.clumps.place(&mut self.spheres, &self.domain, false);
+                self.clumps.first_non_finite().is_some()
+            });
+        self.times.integrate += t2.elapsed().as_secs_f64();
+        if bad {
+            return Err(self.non_finite_error());
+        }
+        if self.stats.max_overlap_ratio > self.max_overlap_fraction {
+            return Err(self.overlap_error());
+        }
+        Ok(())
+    }
+
+    /// Runs `steps` steps, calling `observer` after every `every` steps (and after the last).
+    pub fn run<F: FnMut(&World)>(
+        &mut self,
+        steps: u64,
+        every: u64,
+        mut observer: F,
+    ) -> Result<(), StabilityError> {
+        for k in 1..=steps {
+            self.step()?;
+            if (every > 0 && k % every == 0) || k == steps {
+                observer(self);
+            }
+        }
+        Ok(())
+    }
+
+    /// Computes all forces and torques of the current state into `spheres.force`/`torque`,
+    /// without advancing the contact springs (as at the start of a run).
+    pub fn compute_forces(&mut self) {
+        self.compute_forces_with(0.0, false);
+    }
+
+    /// The force stages (pairs, walls, field, clumps); the contact springs and ages advance by
+    /// `dt_hist`. With `charge_pass` (a step) the pair and wall loops also run the charge
+    /// stage's per-contact pass.
+    fn compute_forces_with(&mut self, dt_hist: f64, charge_pass: bool) {
+        let t0 = std::time::Instant::now();
+        let n = self.spheres.len();
+        if self.contact_mass.len() != n {
+            self.update_contact_mass();
+        }
+        self.check_invariants();
+        let par = parallel();
+        self.scratch.enter(Stage::Pairs);
+        gravity(&mut self.spheres, self.gravity, par);
+        let ctx = PairCtx::new(
+            &self.domain,
+            &self.contact_mass,
+            &self.coeffs,
+            self.materials.len(),
+            &self.model,
+            dt_hist,
+            self.range,
+        );
+        let chunk = if par { pairs::CHUNK } else { usize::MAX };
+        let charge = self.charge.as_mut().filter(|_| charge_pass);
+        let tally = match charge {
+            Some(c) => {
+                let (hook, mut locals) = c.pair_pass(&env!(self), &self.spheres, dt_hist, chunk);
+                if par {
+                    let buf = &mut self.scratch.buf;
+                    pairs::pairs_parallel(
+                        &ctx,
+                        &mut self.nlist,
+                        &mut self.spheres,
+                        buf,
+                        &hook,
+                        &mut locals,
+                    )
+                } else {
+                    pairs::pairs_serial(
+                        &ctx,
+                        &mut self.nlist,
+                        &mut self.spheres,
+                        &hook,
+                        &mut locals[0],
+                    )
+                }
+            }
+            None => {
+                if par {
+                    let mut locals = vec![(); self.nlist.len().div_ceil(pairs::CHUNK)];
+                    let buf = &mut self.scratch.buf;
+                    pairs::pairs_parallel(
+                        &ctx,
+                        &mut self.nlist,
+                        &mut self.spheres,
+                        buf,
+                        &NoHook,
+                        &mut locals,
+                    )
+                } else {
+                    pairs::pairs_serial(&ctx, &mut self.nlist, &mut self.spheres, &NoHook, &mut ())
+                }
+            }
+        };
+        let mut stats = StepStats::default();
+        let (contacts, max_ratio, max_p) = tally;
+        stats.contacts = contacts;
+        stats.max_overlap_ratio = max_ratio;
+        stats.max_overlap_particle = if max_p == u32::MAX { 0 } else { max_p };
+        let t1 = std::time::Instant::now();
+        self.times.pairs += (t1 - t0).as_secs_f64();
+        if !self.walls.is_empty() && n > 0 {
+            self.scratch.enter(Stage::Walls);
+            let nw = self.walls.len();
+            let step = self.step;
+            let touch = self
+                .charge
+                .as_mut()
+                .filter(|_| charge_pass)
+                .map(|c| c.wall_slots(n * nw, step));
+            let ctx = WallCtx {
+                walls: &self.walls,
+                coeffs: &self.coeffs,
+                nm: self.materials.len(),
+                model: &self.model,
+                mass: &self.contact_mass,
+                time: self.time,
+                range: self.range,
+            };
+            let (count, max_ratio, max_p) = walls::wall_forces(
+                &ctx,
+                &mut self.spheres,
+                &mut self.wall_hist,
+                dt_hist,
+                touch,
+                par,
+            );
+            stats.wall_contacts = count;
+            if max_ratio > stats.max_overlap_ratio {
+                stats.max_overlap_ratio = max_ratio;
+                stats.max_overlap_particle = max_p;
+            }
+        }
+        self.times.walls += t1.elapsed().as_secs_f64();
+        self.stats = stats;
+        if let Some(f) = self.field.as_mut() {
+            self.scratch.enter(Stage::Field);
+            f.apply(&env!(self), &mut self.spheres);
+        }
+        if !self.clumps.is_empty() {
+            self.scratch.enter(Stage::Clumps);
+            self.clumps.wrench(&self.spheres, self.gravity);
+        }
+    }
+
+    /// The invariants the unchecked reads of the pair loop rely on.
+    fn check_invariants(&self) {
+        let s = &self.spheres;
+        let n = s.len();
+        assert!(
+            [
+                self.contact_mass.len(),
+                s.v.len(),
+                s.omega.len(),
+                s.radius.len(),
+                s.mass.len(),
+                s.material.len(),
+                s.charge.len(),
+                s.force.len(),
+                s.torque.len()
+            ]
+            .iter()
+            .all(|&l| l == n),
+            "particle arrays differ in length"
+        );
+        assert!(
+            self.nlist.start.len() == n + 1,
+            "neighbour list does not match the particles"
+        );
+        assert!(
+            self.nlist.max_j < n as u32 || self.nlist.j.is_empty(),
+            "neighbour list index out of range"
+        );
+    }
+
+    /// The guard of a non-finite state: names the first such particle and the stage whose
+    /// force on it is not finite ([`World::non_finite_stage`]).
+    #[cold]
+    fn non_finite_error(&self) -> StabilityError {
+        self.non_finite_error_at(first_non_finite(&self.spheres).unwrap_or(0))
+    }
+
+    /// [`World::non_finite_error`] for particle `i`.
+    #[cold]
+    fn non_finite_error_at(&self, i: usize) -> StabilityError {
+        let s = &self.spheres;
+        let stage = self.non_finite_stage(i);
+        StabilityError {
+            step: self.step,
+            particle_id: s.id.get(i).copied().unwrap_or(0),
+            message: format!(
+                "non-finite position, velocity, angular velocity or force (from the {stage} stage): likely cause: the time step {:.3e} s is too large for the stiffness, or particles were created overlapping",
+                self.dt
+            ),
+        }
+    }
+
+    /// The stage that made particle `i`'s state non-finite: `charge` when its charge is not
+    /// finite; else the first force stage whose force on it is not finite, re-evaluated stage
+    /// by stage on a copy at the current positions (non-finite velocities read as zero,
+    /// springs not advanced); `integrate` when every force is finite (the step overflowed).
+    #[cold]
+    pub fn non_finite_stage(&self, i: usize) -> Stage {
+        let s = &self.spheres;
+        if i >= s.len() {
+            return Stage::Integrate;
+        }
+        if !s.charge[i].is_finite() {
+            return Stage::Charge;
+        }
+        if !s.x[i].iter().all(|c| c.is_finite()) {
+            return Stage::Integrate;
+        }
+        let mut w = self.clone();
+        w.charge = None;
+        for v in w.spheres.v.iter_mut().chain(w.spheres.omega.iter_mut()) {
+            if !v.iter().all(|c| c.is_finite()) {
+                *v = [0.0; 3];
+            }
+        }
+        let finite = |w: &World| w.spheres.force[i].iter().all(|c| c.is_finite());
+        gravity(&mut w.spheres, w.gravity, false);
+        let ctx = PairCtx::new(
+            &w.domain,
+            &w.contact_mass,
+            &w.coeffs,
+            w.materials.len(),
+            &w.model,
+            0.0,
+            w.range,
+        );
+        pairs::pairs_serial(&ctx, &mut w.nlist, &mut w.spheres, &NoHook, &mut ());
+        if !finite(&w) {
+            return Stage::Pairs;
+        }
+        if !w.walls.is_empty() {
+            let ctx = WallCtx {
+                walls: &w.walls,
+                coeffs: &w.coeffs,
+                nm: w.materials.len(),
+                model: &w.model,
+                mass: &w.contact_mass,
+                time: w.time,
+                range: w.range,
+            };
+            walls::wall_forces(&ctx, &mut w.spheres, &mut w.wall_hist, 0.0, None, false);
+            if !finite(&w) {
+                return Stage::Walls;
+            }
+        }
+        if let Some(f) = w.field.as_mut() {
+            f.apply(&env!(w), &mut w.spheres);
+            if !finite(&w) {
+                return Stage::Field;
+            }
+        }
+        if w.clumps.first_non_finite().is_some() {
+            return Stage::Clumps;
+        }
+        Stage::Integrate
+    }
+
+    /// The overlap guard's message: the particle, its overlap and the likely cause.
+    #[cold]
+    fn overlap_error(&self) -> StabilityError {
+        let i = self.stats.max_overlap_particle as usize;
+        let m = &self.materials[self.spheres.material[i] as usize];
+        // the guard is per member sphere: the overlap over the smaller contacting sphere's
+        // radius; a clump member is named with its clump, whose mass drives the contact
+        let member = clump_of(self.spheres.body[i])
+            .and_then(|c| Some((self.clumps.id.get(c)?, self.clumps.state.get(c)?.mass)))
+            .map(|(id, mass)| format!(", a member sphere of clump {id} of mass {mass:.3e} kg"))
+            .unwrap_or_default();
+        StabilityError {
+            step: self.step,
+            particle_id: self.spheres.id[i],
+            message: format!(
+                "overlap {:.3} of the radius exceeds the limit {} (radius {:.3e} m, speed {:.3e} m/s{member}): likely cause: the contact is too soft for the impact speed (E = {:.3e} Pa) or the time step {:.3e} s is too large",
+                self.stats.max_overlap_ratio,
+                self.max_overlap_fraction,
+                self.spheres.radius[i],
+                crate::vec3::norm(self.spheres.v[i]),
+                m.sim_youngs_modulus,
+                self.dt
+            ),
+        }
+    }
+}
+
+/// The first sphere whose position, velocity or angular velocity is not finite.
+fn first_non_finite(s: &Spheres) -> Option<usize> {
+    (0..s.len()).find(|&i| {
+        !(s.x[i]
+            .iter()
+            .chain(s.v[i].iter())
+            .chain(s.omega[i].iter())
+            .all(|c| c.is_finite()))
+    })
+}
+
+/// The first sphere whose force or torque is not finite.
+fn first_non_finite_force(s: &Spheres) -> Option<usize> {
+    (0..s.len()).find(|&i| {
+        !(s.force[i]
+            .iter()
+            .chain(s.torque[i].iter())
+            .all(|c| c.is_finite()))
+    })
+}
+
+/// Start of the force evaluation: every force is the body's weight m g, every torque zero.
+fn gravity(s: &mut Spheres, g: Vec3, parallel: bool) {
+    let m = &s.mass;
+    let init = |(i, (f, t)): (usize, (&mut Vec3, &mut Vec3))| {
+        *f = scale(g, m[i]);
+        *t = [0.0; 3];
+    };
+    if parallel {
+        s.force
+            .par_iter_mut()
+            .zip(s.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(init);
+    } else {
+        s.force
+            .iter_mut()
+            .zip(s.torque.iter_mut())
+            .enumerate()
+            .for_each(init);
+    }
+}

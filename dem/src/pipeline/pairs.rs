@@ -1,0 +1,308 @@
+//! The pair-forces stage: every listed pair of the neighbour list, its geometry built once
+//! ([`ContactGeometry::pair`]), its force from the contact model ([`crate::contact::evaluate`]),
+//! summed to both particles in the order of the pair list; generic over a [`PairHook`], the
+//! per-pair pass of another stage (the charge stage's), which the loop calls without knowing
+//! its types.
+//!
+//! Determinism: with one thread the loop scatters directly; with more threads the pairs are
+//! evaluated in parallel, over fixed chunks of [`CHUNK`] pairs, into a buffer and gathered per
+//! particle in the serial order, so 1 and N threads give bit-identical results.
+
+use crate::contact::extra::PairBodies;
+use crate::contact::hook::{PairAt, PairHook};
+use crate::contact::{
+    evaluate, ContactGeometry, ContactHistory, ContactModel, PairCoeffs, PairOut, Side,
+};
+use crate::neighbor::{Domain, NeighborList};
+use crate::particles::Spheres;
+use crate::vec3::{add, sub, Vec3};
+use rayon::prelude::*;
+
+/// Pairs per chunk of the parallel loop (and of a hook's [`PairHook::Local`] there).
+pub(crate) const CHUNK: usize = 1024;
+
+/// Buffer entry of the parallel pair path.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct PairBuf {
+    f: Vec3,
+    ti: Vec3,
+    tj: Vec3,
+    active: bool,
+}
+
+/// (contact count, largest overlap ratio, its particle) of a contact loop.
+pub(crate) type Tally = (u64, f64, u32);
+
+/// The empty tally (no contact: particle u32::MAX).
+pub(crate) const NO_TALLY: Tally = (0, 0.0, u32::MAX);
+
+/// Deterministic reduction of (count, max ratio, particle): counts add, the larger ratio wins,
+/// ties go to the lower index — the result does not depend on how the work was split.
+pub(crate) fn max_with_count(a: Tally, b: Tally) -> Tally {
+    let c = a.0 + b.0;
+    if b.1 > a.1 || (b.1 == a.1 && b.2 < a.2) {
+        (c, b.1, b.2)
+    } else {
+        (c, a.1, a.2)
+    }
+}
+
+/// A pair loop's contact count and largest overlap ratio, (count, ratio, particle): the
+/// particle is the smaller sphere of the pair (ties: the lower index), u32::MAX for none.
+/// Folded with [`max_with_count`], so that serial and parallel loops report the same.
+#[inline(always)]
+fn tally_contact(t: &mut Tally, ratio: f64, i: usize, j: usize, radius: &[f64]) {
+    t.0 += 1;
+    let p = if radius[i] <= radius[j] {
+        i as u32
+    } else {
+        j as u32
+    };
+    if ratio > t.1 || (ratio == t.1 && p < t.2) {
+        t.1 = ratio;
+        t.2 = p;
+    }
+}
+
+/// Read-only data of the pair loop.
+pub(crate) struct PairCtx<'a> {
+    /// Periodic length per axis (0 = not periodic).
+    period: Vec3,
+    /// Contact mass of each sphere ([`crate::world::World::contact_mass`]).
+    mass: &'a [f64],
+    coeffs: &'a [PairCoeffs],
+    nm: usize,
+    model: &'a ContactModel,
+    dt: f64,
+    range: f64,
+}
+
+impl<'a> PairCtx<'a> {
+    /// The loop's constants: springs advance by `dt`; pairs are visited within `range` of
+    /// touching.
+    pub(crate) fn new(
+        domain: &'a Domain,
+        mass: &'a [f64],
+        coeffs: &'a [PairCoeffs],
+        nm: usize,
+        model: &'a ContactModel,
+        dt: f64,
+        range: f64,
+    ) -> Self {
+        let mut period = [0.0; 3];
+        for k in 0..3 {
+            if domain.periodic[k] {
+                period[k] = domain.length(k);
+            }
+        }
+        PairCtx {
+            period,
+            mass,
+            coeffs,
+            nm,
+            model,
+            dt,
+            range,
+        }
+    }
+
+    /// One pair: Some((force out, overlap ratio)) when a force acts (ratio 0 for beyond-contact).
+    /// The hook sees the pair in contact, or apart.
+    ///
+    /// `i` and `j` must be below `s.len()`; every array of `s` has that length (the builder
+    /// and `permute` keep them equal, and the neighbour list only holds indices below it).
+    /// The hot loop therefore reads `s` without bounds checks (checked in debug builds).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn pair<H: PairHook>(
+        &self,
+        s: &Spheres,
+        i: usize,
+        j: usize,
+        k: usize,
+        kk: usize,
+        h: &mut ContactHistory,
+        hook: &H,
+        local: &mut H::Local,
+    ) -> Option<(PairOut, f64)> {
+        macro_rules! at {
+            ($v:expr, $k:expr) => {{
+                debug_assert!($k < $v.len());
+                // SAFETY: see the doc comment: i, j < s.len() == $v.len().
+                unsafe { *$v.get_unchecked($k) }
+            }};
+        }
+        let xi = at!(s.x, i);
+        let xj = at!(s.x, j);
+        let mut d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+        for k in 0..3 {
+            let l = self.period[k];
+            if l > 0.0 {
+                if d[k] > 0.5 * l {
+                    d[k] -= l;
+                } else if d[k] < -0.5 * l {
+                    d[k] += l;
+                }
+            }
+        }
+        let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let ri = at!(s.radius, i);
+        let rj = at!(s.radius, j);
+        let reach = ri + rj + self.range;
+        if rsq >= reach * reach || rsq == 0.0 {
+            if h.is_active() {
+                *h = ContactHistory::default();
+            }
+            hook.apart(local, kk);
+            return None;
+        }
+        let side = |p: usize, radius: f64| Side {
+            radius,
+            mass: at!(self.mass, p),
+            v: at!(s.v, p),
+            omega: at!(s.omega, p),
+        };
+        let mut g = ContactGeometry::pair(d, rsq.sqrt(), side(i, ri), side(j, rj));
+        let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
+        let c = &self.coeffs[ck];
+        let out = evaluate(self.model, c, &mut g, h, self.dt, || PairBodies {
+            charge: [s.charge[i], s.charge[j]],
+            radius: [ri, rj],
+        });
+        if g.delta > 0.0 {
+            hook.contact(local, PairAt { i, j, k, kk, ck }, c, &g);
+            out.map(|o| (o, g.delta / ri.min(rj)))
+        } else {
+            hook.apart(local, kk);
+            out.map(|o| (o, 0.0))
+        }
+    }
+}
+
+/// The serial pair loop: forces scattered directly, in pair order. `local` is the hook's state
+/// over the whole list.
+pub(crate) fn pairs_serial<H: PairHook>(
+    ctx: &PairCtx,
+    nl: &mut NeighborList,
+    s: &mut Spheres,
+    hook: &H,
+    local: &mut H::Local,
+) -> Tally {
+    let n = s.len();
+    let mut tally = NO_TALLY;
+    for i in 0..n {
+        let (a, b) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+        if a == b {
+            continue;
+        }
+        // i's sums stay in registers over its row; j's are scattered. The order of the
+        // additions into each particle is still that of the pair list: every contribution to
+        // i from earlier rows (as j) is already in s.force[i].
+        let mut fi = s.force[i];
+        let mut ti = s.torque[i];
+        for (kk, (&j, h)) in nl.j[a..b].iter().zip(nl.hist[a..b].iter_mut()).enumerate() {
+            let j = j as usize;
+            let k = a + kk;
+            if let Some((out, ratio)) = ctx.pair(s, i, j, k, k, h, hook, local) {
+                if ratio > 0.0 {
+                    tally_contact(&mut tally, ratio, i, j, &s.radius);
+                }
+                fi = add(fi, out.force);
+                ti = add(ti, out.torque_i);
+                let fj = &mut s.force[j];
+                *fj = sub(*fj, out.force);
+                let tj = &mut s.torque[j];
+                *tj = add(*tj, out.torque_j);
+            }
+        }
+        s.force[i] = fi;
+        s.torque[i] = ti;
+    }
+    tally
+}
+
+/// The parallel pair loop: every pair in parallel over chunks of [`CHUNK`] pairs (no
+/// allocation), into `buf`, then gathered per particle in the serial order. `locals` holds the
+/// hook's state per chunk (at least `nl.len().div_ceil(CHUNK)` of them).
+pub(crate) fn pairs_parallel<H: PairHook>(
+    ctx: &PairCtx,
+    nl: &mut NeighborList,
+    s: &mut Spheres,
+    buf: &mut Vec<PairBuf>,
+    hook: &H,
+    locals: &mut [H::Local],
+) -> Tally {
+    let np = nl.len();
+    assert!(
+        locals.len() >= np.div_ceil(CHUNK),
+        "a pair hook needs one local state per chunk"
+    );
+    if buf.len() != np {
+        buf.resize(np, PairBuf::default());
+    }
+    // 1. every pair in parallel, over fixed-size pair chunks
+    let tally = {
+        let s = &*s;
+        let (pi, jv) = (&nl.pair_i, &nl.j);
+        nl.hist
+            .par_chunks_mut(CHUNK)
+            .zip(buf.par_chunks_mut(CHUNK))
+            .zip(locals.par_iter_mut())
+            .enumerate()
+            .map(|(c, ((h, b), local))| {
+                let base = c * CHUNK;
+                let mut tally = NO_TALLY;
+                for (kk, (h, b)) in h.iter_mut().zip(b.iter_mut()).enumerate() {
+                    let k = base + kk;
+                    let i = pi[k] as usize;
+                    let j = jv[k] as usize;
+                    match ctx.pair(s, i, j, k, kk, h, hook, local) {
+                        Some((out, ratio)) => {
+                            *b = PairBuf {
+                                f: out.force,
+                                ti: out.torque_i,
+                                tj: out.torque_j,
+                                active: true,
+                            };
+                            if ratio > 0.0 {
+                                tally_contact(&mut tally, ratio, i, j, &s.radius);
+                            }
+                        }
+                        None => b.active = false,
+                    }
+                }
+                tally
+            })
+            .reduce(|| NO_TALLY, max_with_count)
+    };
+    // 2. gather in the serial order: first as j (ascending pair index), then as i
+    {
+        let nl = &*nl;
+        let buf = &*buf;
+        s.force
+            .par_iter_mut()
+            .zip(s.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(p, (f, t))| {
+                let mut fp = *f;
+                let mut tp = *t;
+                for &k in &nl.rev_k[nl.rev_start[p] as usize..nl.rev_start[p + 1] as usize] {
+                    let b = &buf[k as usize];
+                    if b.active {
+                        fp = sub(fp, b.f);
+                        tp = add(tp, b.tj);
+                    }
+                }
+                for b in &buf[nl.start[p] as usize..nl.start[p + 1] as usize] {
+                    if b.active {
+                        fp = add(fp, b.f);
+                        tp = add(tp, b.ti);
+                    }
+                }
+                *f = fp;
+                *t = tp;
+            });
+    }
+    tally
+}

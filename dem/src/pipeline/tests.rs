@@ -1,0 +1,137 @@
+//! Tests of the pipeline beside its stages: the order of a step's stages, the stage a
+//! non-finite state is blamed on, and the zero-dt step.
+
+use super::{Stage, STEP};
+use crate::charge::ChargeModel;
+use crate::field::FieldSpec;
+use crate::laws::charge::CondenserModel;
+use crate::prelude::*;
+
+/// Three steel spheres in a closed box on a grounded floor (two touching), no gravity.
+fn world() -> World {
+    let mut b = WorldBuilder::new(Domain {
+        lo: [0.0; 3],
+        hi: [1e-3; 3],
+        periodic: [false; 3],
+    });
+    let p = b.material(Material::new("steel", 7970.0, 193e9, 0.265).softened(193e6));
+    b.default_pair(PairProps {
+        restitution: 0.5,
+        sliding_friction: 0.3,
+        rolling_friction: 0.1,
+        surface_energy: 0.0,
+    });
+    b.gravity([0.0, 0.0, -9.81]);
+    let r = 40e-6;
+    b.sphere(p, [3e-4, 5e-4, r - 1e-7], r);
+    b.sphere(p, [3e-4 + 2.0 * r - 2e-7, 5e-4, r + 5e-7], r);
+    b.sphere(p, [7e-4, 5e-4, 3e-4], r);
+    b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], p));
+    let mut w = b.build().unwrap();
+    w.spheres.v[0] = [0.01, 0.0, -0.02];
+    w
+}
+
+fn charge_model() -> ChargeModel {
+    let mut m = ChargeModel::new(
+        CondenserModel {
+            efficiency: 1.0,
+            contact_potential_v: 0.5,
+            gap_m: 300e-9,
+        },
+        5710.5,
+    );
+    m.grounded = vec!["floor".into()];
+    m
+}
+
+#[test]
+fn a_step_runs_its_stages_in_the_documented_order() {
+    let mut w = world();
+    w.enable_charge(charge_model()).unwrap();
+    w.enable_field(FieldSpec::default()).unwrap();
+    w.set_initial_charge(1e-5, true, 3);
+    w.step().unwrap(); // the first step also evaluates the initial forces
+    w.scratch.trace.clear();
+    w.step().unwrap();
+    // no clumps in this world: their stage is skipped
+    let expected: Vec<Stage> = STEP
+        .iter()
+        .copied()
+        .filter(|&s| s != Stage::Clumps)
+        .collect();
+    assert_eq!(w.scratch.trace, expected);
+    // without charge and field, their stages are skipped
+    let mut plain = world();
+    plain.step().unwrap();
+    plain.scratch.trace.clear();
+    plain.step().unwrap();
+    assert_eq!(
+        plain.scratch.trace,
+        [
+            Stage::Integrate,
+            Stage::Neighbors,
+            Stage::Pairs,
+            Stage::Walls,
+            Stage::Integrate
+        ]
+    );
+}
+
+#[test]
+fn a_non_finite_force_names_the_field_stage() {
+    // charges so large that the Coulomb force overflows: the field stage's force is infinite
+    let mut w = world();
+    w.enable_field(FieldSpec {
+        image_plane: Some(String::new()),
+        ..FieldSpec::default()
+    })
+    .unwrap();
+    w.spheres.charge[1] = 1e150;
+    w.spheres.charge[2] = 1e150;
+    let e = w.step().unwrap_err();
+    assert!(e.message.contains("from the field stage"), "{e}");
+    // the same world without the field is finite
+    let mut ok = world();
+    ok.spheres.charge[1] = 1e150;
+    ok.spheres.charge[2] = 1e150;
+    ok.step().unwrap();
+}
+
+#[test]
+fn a_non_finite_contact_force_names_the_pairs_stage() {
+    let mut w = world();
+    // an infinite velocity of a touching sphere: the dashpot force of its contact is not finite
+    w.spheres.v[1] = [f64::INFINITY, 0.0, 0.0];
+    w.compute_forces();
+    assert_eq!(w.non_finite_stage(1), Stage::Pairs);
+    let mut w = world();
+    w.spheres.v[2] = [f64::INFINITY, 0.0, 0.0]; // a free sphere: no force is infinite
+    assert_eq!(w.non_finite_stage(2), Stage::Integrate);
+}
+
+#[test]
+fn a_zero_dt_step_moves_nothing_and_only_refreshes_the_forces() {
+    let mut w = world();
+    for _ in 0..20 {
+        w.step().unwrap();
+    }
+    let (x, v, omega) = (
+        w.spheres.x.clone(),
+        w.spheres.v.clone(),
+        w.spheres.omega.clone(),
+    );
+    let hist = w.nlist.hist.clone();
+    let time = w.time;
+    w.dt = 0.0;
+    w.step().unwrap();
+    assert_eq!(w.spheres.x, x);
+    assert_eq!(w.spheres.v, v);
+    assert_eq!(w.spheres.omega, omega);
+    assert_eq!(w.time, time);
+    assert_eq!(w.nlist.hist, hist, "springs do not advance");
+    let mut fresh = w.clone();
+    fresh.compute_forces();
+    assert_eq!(w.spheres.force, fresh.spheres.force);
+    assert_eq!(w.spheres.torque, fresh.spheres.torque);
+}

@@ -1,0 +1,118 @@
+//! Read-only visitors of the contacts: the geometry of every touching pair, and the force every
+//! pair and particle–wall contact carries now — built and evaluated by the same code as the
+//! step ([`ContactGeometry::pair`], [`crate::pipeline::walls::WallCtx::slot`],
+//! [`crate::contact::evaluate`]) on a copy of each history, so the state is not changed.
+
+use super::World;
+use crate::contact::extra::PairBodies;
+use crate::contact::{evaluate, ContactGeometry, ContactHistory, Side};
+use crate::pipeline::walls::{WallCtx, WallKin};
+use crate::vec3::Vec3;
+
+impl World {
+    /// The geometry of listed pair (i, j) now (None when the centres coincide).
+    fn pair_geometry(&self, i: usize, j: usize) -> Option<ContactGeometry> {
+        let s = &self.spheres;
+        let (xi, xj) = (s.x[i], s.x[j]);
+        let mut d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+        self.domain.min_image(&mut d);
+        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if r == 0.0 {
+            return None;
+        }
+        let side = |p: usize| Side {
+            radius: s.radius[p],
+            mass: self.contact_mass[p],
+            v: s.v[p],
+            omega: s.omega[p],
+        };
+        Some(ContactGeometry::pair(d, r, side(i), side(j)))
+    }
+
+    /// Visits every particle–particle pair in contact: (i, j, history, geometry).
+    /// For measurements (contact forces) and later stages (charge transfer). The geometry's
+    /// liquid-bridge flag is set (a touching pair is always bridged when capillary forces are
+    /// on).
+    pub fn for_each_contact<F: FnMut(usize, usize, &ContactHistory, &ContactGeometry)>(
+        &self,
+        mut f: F,
+    ) {
+        let s = &self.spheres;
+        let nl = &self.nlist;
+        for i in 0..s.len() {
+            for k in nl.start[i] as usize..nl.start[i + 1] as usize {
+                let j = nl.j[k] as usize;
+                if let Some(mut g) = self.pair_geometry(i, j) {
+                    if g.delta > 0.0 {
+                        g.liquid_bridge = true;
+                        f(i, j, &nl.hist[k], &g);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Visits every particle–particle contact with the force it carries now: `(i, j, force on i
+    /// (N, j gets the opposite), normal force (N, + = repulsive))`, every registered term
+    /// included (contact laws, and the extra terms: van der Waals, capillary, contact
+    /// potential). For contact-force measurements (e.g. the force in a region in front of the
+    /// blade).
+    pub fn for_each_contact_force<F: FnMut(usize, usize, Vec3, f64)>(&self, mut f: F) {
+        let s = &self.spheres;
+        let nl = &self.nlist;
+        let nm = self.materials.len();
+        for i in 0..s.len() {
+            for k in nl.start[i] as usize..nl.start[i + 1] as usize {
+                let j = nl.j[k] as usize;
+                let Some(mut g) = self.pair_geometry(i, j) else {
+                    continue;
+                };
+                if g.delta <= 0.0 {
+                    continue;
+                }
+                let c = &self.coeffs[s.material[i] as usize * nm + s.material[j] as usize];
+                let mut h = nl.hist[k];
+                let bodies = || PairBodies {
+                    charge: [s.charge[i], s.charge[j]],
+                    radius: [s.radius[i], s.radius[j]],
+                };
+                if let Some(out) = evaluate(&self.model, c, &mut g, &mut h, 0.0, bodies) {
+                    f(i, j, out.force, out.normal);
+                }
+            }
+        }
+    }
+
+    /// Visits every particle–wall contact with its force: `(particle, wall index, force on the
+    /// particle (N), normal force (N))`, every registered term included, as the step applies
+    /// it (the extra terms' forces — van der Waals, capillary, contact potential — count, like
+    /// the pair visitor's); the state is not changed.
+    pub fn for_each_wall_contact_force<F: FnMut(usize, usize, Vec3, f64)>(&self, mut f: F) {
+        let s = &self.spheres;
+        let nw = self.walls.len();
+        let ctx = WallCtx {
+            walls: &self.walls,
+            coeffs: &self.coeffs,
+            nm: self.materials.len(),
+            model: &self.model,
+            mass: &self.contact_mass,
+            time: self.time,
+            range: 0.0,
+        };
+        let p = WallKin::of(s);
+        for i in 0..s.len() {
+            for (w, wall) in self.walls.iter().enumerate() {
+                let Some((mut g, pc, bodies)) = ctx.slot(&p, i, wall, 0.0) else {
+                    continue;
+                };
+                if g.delta <= 0.0 {
+                    continue;
+                }
+                let mut h = self.wall_hist[i * nw + w];
+                if let Some(out) = evaluate(&self.model, pc, &mut g, &mut h, 0.0, || bodies) {
+                    f(i, w, out.force, out.normal);
+                }
+            }
+        }
+    }
+}

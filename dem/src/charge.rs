@@ -1229,37 +1229,15 @@ pub struct ChargeSetup {
 }
 
 impl ChargeSpec {
-    /// Resolves the spec: reads `from_json` relative to `base`, applies defaults and overrides.
-    /// `walls` are the wall names of the world. Errors name the key (and the file).
-    pub fn resolve(&self, base: &std::path::Path, walls: &[String]) -> Result<ChargeSetup, String> {
+    /// Resolves the spec: applies defaults and overrides. `walls` are the wall names of the
+    /// world. Errors name the key. A `from_json` still set is refused: the CLI resolves it into
+    /// the keys first (`src/cli/charge_json.rs`).
+    pub fn resolve(&self, walls: &[String]) -> Result<ChargeSetup, String> {
         let (mut k, mut vc, mut z0, mut g) = (1.0, 0.5, 300e-9, None);
-        if let Some(f) = &self.from_json {
-            let path = base.join(f);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("charge.from_json: {}: {e}", path.display()))?;
-            let v: serde_json::Value = serde_json::from_str(text.trim())
-                .or_else(|_| {
-                    // one object per line: take the first
-                    text.lines()
-                        .find(|l| !l.trim().is_empty())
-                        .map(serde_json::from_str)
-                        .unwrap_or(Ok(serde_json::Value::Null))
-                })
-                .map_err(|e| format!("charge.from_json: {}: {e}", path.display()))?;
-            let v = if let Some(a) = v.as_array() {
-                a.first().cloned().unwrap_or_default()
-            } else {
-                v
-            };
-            let num = |ptr: &str| -> Result<f64, String> {
-                v.pointer(ptr)
-                    .and_then(|x| x.as_f64())
-                    .ok_or_else(|| format!("charge.from_json: {}: missing number at `{ptr}` (expected the output of `tribospread charge --json`)", path.display()))
-            };
-            g = Some(num("/dem/contact_conductance_per_reff_S_per_m")?);
-            k = num("/dem/condenser/efficiency")?;
-            vc = num("/dem/condenser/contact_potential_V")?;
-            z0 = num("/dem/condenser/gap_m")?;
+        if self.from_json.is_some() {
+            // the CLI's JSON is read by the CLI (`tribospread dem run`), which fills the keys
+            // below from it before the scenario is built
+            return Err("charge.from_json: the output of `tribospread charge --json` is read by `tribospread dem run`; here give efficiency, contact_potential_v, gap_m and conductance_per_reff_s_per_m (or dc_resistivity_ohm_m)".into());
         }
         if let Some(x) = self.efficiency {
             k = x;

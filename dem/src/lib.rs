@@ -1,21 +1,36 @@
 //! Discrete element engine for metal AM powders.
 //!
 //! Spheres with Hertz–Mindlin contacts, restitution damping, rolling and twisting resistance and
-//! DMT cohesion ([`contact`]), infinite planes and a moving blade ([`walls`]), a cell-list Verlet
-//! neighbour list with periodic axes ([`neighbor`]), velocity-Verlet integration in a
-//! deterministic, rayon-parallel step ([`world`]), VTK/CSV output and checkpoints ([`output`],
-//! [`checkpoint`]), LAMMPS data files ([`lammps_data`]) and TOML scenarios ([`scenario`]).
+//! DMT cohesion, plus van der Waals, capillary and contact-potential terms — every term one row
+//! of one registry ([`contact::terms`]) —, infinite planes and a moving blade with their motion
+//! law and electrical condition ([`walls`]), a cell-list Verlet neighbour list with periodic
+//! axes ([`neighbor`]), triboelectric charging and relaxation ([`charge`]) and electrostatic
+//! field forces ([`field`]), VTK/CSV output and checkpoints ([`output`], [`checkpoint`]),
+//! LAMMPS data files ([`lammps_data`]) and TOML scenarios ([`scenario`]).
 //!
-//! ```no_run
+//! The state of a run is a [`world::World`]; [`pipeline`] advances it by velocity Verlet, one
+//! step being the named stages integrate → neighbors → pairs → walls → field → clumps → charge →
+//! integrate ([`pipeline::STEP`]; deterministic, bit-identical for any number of threads).
+//!
+//! ```
 //! use dem::prelude::*;
+//! use dem::charge::ChargeModel;
+//! use dem::laws::charge::CondenserModel;
 //! let domain = Domain { lo: [0.0; 3], hi: [1e-3; 3], periodic: [true, true, false] };
 //! let mut b = WorldBuilder::new(domain);
 //! let steel = b.material(Material::new("SUS304", 7970.0, 193e9, 0.265).softened(193e6));
 //! b.default_pair(PairProps { restitution: 0.3, sliding_friction: 0.4, rolling_friction: 0.1, surface_energy: 0.013 });
-//! b.sphere(steel, [5e-4, 5e-4, 1e-4], 50e-6);
+//! b.sphere(steel, [5e-4, 5e-4, 4.9e-5], 50e-6);
 //! b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], steel));
 //! let mut world = b.build().unwrap();
-//! world.run(1000, 100, |w| println!("t = {:.3e} s, KE = {:.3e} J", w.time, w.spheres.kinetic_energy())).unwrap();
+//! // the charge stage (the floor grounded) and the field stage join the step
+//! let mut charge = ChargeModel::new(CondenserModel { efficiency: 1.0, contact_potential_v: 0.5, gap_m: 300e-9 }, 5710.5);
+//! charge.grounded = vec!["floor".into()];
+//! world.enable_charge(charge).unwrap();
+//! world.enable_field(dem::field::FieldSpec::default()).unwrap();
+//! world.run(200, 100, |w| println!("t = {:.3e} s, KE = {:.3e} J", w.time, w.spheres.kinetic_energy())).unwrap();
+//! assert_eq!(world.walls[0].electric, dem::walls::Electric::Grounded);
+//! assert!(world.spheres.charge[0] != 0.0, "the contact with the floor charged the sphere");
 //! ```
 
 pub mod charge;

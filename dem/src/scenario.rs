@@ -598,9 +598,19 @@ pub struct Scenario {
 
 /// Reads and builds a scenario; errors name the file and the key or line.
 pub fn load(path: &Path) -> Result<Scenario, String> {
+    load_with(path, |_, _| Ok(()))
+}
+
+/// [`load`], with `prepare` applied to the parsed file (and the directory relative paths
+/// resolve against) before it is built: how the CLI resolves inputs it owns (`charge.from_json`).
+pub fn load_with(
+    path: &Path,
+    prepare: impl FnOnce(&mut ScenarioFile, &Path) -> Result<(), String>,
+) -> Result<Scenario, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let spec: ScenarioFile = toml::from_str(&text).map_err(|e| toml_error(path, e, &text))?;
+    let mut spec: ScenarioFile = toml::from_str(&text).map_err(|e| toml_error(path, e, &text))?;
     let base = path.parent().unwrap_or(Path::new("."));
+    prepare(&mut spec, base).map_err(|e| format!("{}: {e}", path.display()))?;
     build(&spec, base).map_err(|e| format!("{}: {e}", path.display()))
 }
 
@@ -844,7 +854,7 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
     let mut world = builder.build()?;
     if let Some(c) = &spec.charge {
         let walls: Vec<String> = world.walls.iter().map(|w| w.name.clone()).collect();
-        let setup = c.resolve(base, &walls)?;
+        let setup = c.resolve(&walls)?;
         world.set_initial_charge(
             setup.initial_q_per_m,
             setup.initial_bipolar,

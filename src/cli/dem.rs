@@ -66,7 +66,8 @@ fn run_scenario(a: RunArgs) -> CliResult {
 }
 
 fn run_in_pool(a: &RunArgs, threads: usize) -> CliResult {
-    let scenario = ::dem::scenario::load(&a.scenario).map_err(CliError::input)?;
+    let scenario = ::dem::scenario::load_with(&a.scenario, super::charge_json::resolve_from_json)
+        .map_err(CliError::input)?;
     let mut world = match &a.resume {
         Some(p) => {
             let w = ::dem::checkpoint::load(p).map_err(CliError::input)?;

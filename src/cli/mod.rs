@@ -3,6 +3,7 @@
 //! Subcommands are declared once, here.
 
 mod charge;
+mod charge_json;
 mod cohesion;
 mod dem;
 mod demo;

@@ -946,11 +946,11 @@ fn unstable(world: &World, e: StabilityError, blade_index: usize) -> String {
         x[2] * 1e3
     );
     if let Some(dem::walls::WallShape::Blade(b)) = world.walls.get(blade_index).map(|w| &w.shape) {
-        let lo = b.lo[0] + b.velocity[0] * world.time;
+        let (lo, _) = b.box_at(world.time);
         msg.push_str(&format!(
             "; blade rear face at x = {:.3} mm, lower edge z = {:.3} mm",
-            lo * 1e3,
-            b.lo[2] * 1e3
+            lo[0] * 1e3,
+            lo[2] * 1e3
         ));
     }
     msg.push_str(&format!(", t = {:.2} ms)", world.time * 1e3));

@@ -100,13 +100,13 @@ fn a_non_finite_force_names_the_field_stage() {
 
 #[test]
 fn a_non_finite_contact_force_names_the_pairs_stage() {
+    // a non-finite contact mass of a touching sphere: its contact's dashpot force is not finite
     let mut w = world();
-    // an infinite velocity of a touching sphere: the dashpot force of its contact is not finite
-    w.spheres.v[1] = [f64::INFINITY, 0.0, 0.0];
-    w.compute_forces();
+    w.contact_mass[1] = f64::NAN;
     assert_eq!(w.non_finite_stage(1), Stage::Pairs);
+    // the same on the free sphere: no force on it is non-finite, the integration is blamed
     let mut w = world();
-    w.spheres.v[2] = [f64::INFINITY, 0.0, 0.0]; // a free sphere: no force is infinite
+    w.contact_mass[2] = f64::NAN;
     assert_eq!(w.non_finite_stage(2), Stage::Integrate);
 }
 
@@ -121,17 +121,18 @@ fn a_zero_dt_step_moves_nothing_and_only_refreshes_the_forces() {
         w.spheres.v.clone(),
         w.spheres.omega.clone(),
     );
-    let hist = w.nlist.hist.clone();
     let time = w.time;
+    // the forces of this state with the springs not advanced
+    let mut fresh = w.clone();
+    fresh.compute_forces();
     w.dt = 0.0;
     w.step().unwrap();
     assert_eq!(w.spheres.x, x);
     assert_eq!(w.spheres.v, v);
     assert_eq!(w.spheres.omega, omega);
     assert_eq!(w.time, time);
-    assert_eq!(w.nlist.hist, hist, "springs do not advance");
-    let mut fresh = w.clone();
-    fresh.compute_forces();
     assert_eq!(w.spheres.force, fresh.spheres.force);
     assert_eq!(w.spheres.torque, fresh.spheres.torque);
+    assert_eq!(w.nlist.hist, fresh.nlist.hist, "springs do not advance");
+    assert!(w.stats.contacts > 0 && w.stats.wall_contacts > 0);
 }

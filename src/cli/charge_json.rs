@@ -3,7 +3,7 @@
 //! built. Its `dem` section gives the contact conductance per unit effective radius and the
 //! condenser constants; keys written in the scenario override it.
 
-use dem::scenario::ScenarioFile;
+use ::dem::scenario::ScenarioFile;
 use std::path::Path;
 
 /// Fills `spec.charge`'s efficiency, contact potential, gap and (unless the scenario gives a
@@ -45,9 +45,9 @@ pub fn resolve_from_json(spec: &mut ScenarioFile, base: &Path) -> Result<(), Str
     let k = num("/dem/condenser/efficiency")?;
     let vc = num("/dem/condenser/contact_potential_V")?;
     let z0 = num("/dem/condenser/gap_m")?;
-    c.efficiency.get_or_insert(k);
-    c.contact_potential_v.get_or_insert(vc);
-    c.gap_m.get_or_insert(z0);
+    c.efficiency = c.efficiency.or(Some(k));
+    c.contact_potential_v = c.contact_potential_v.or(Some(vc));
+    c.gap_m = c.gap_m.or(Some(z0));
     if c.dc_resistivity_ohm_m.is_none() && c.conductance_per_reff_s_per_m.is_none() {
         c.conductance_per_reff_s_per_m = Some(g);
     }

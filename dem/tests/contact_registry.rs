@@ -125,7 +125,7 @@ fn a_term_added_by_one_row_changes_its_force_and_nothing_else() {
     for step in 0..50 {
         let (mut g0, mut g1) = (geometry(1e-7), geometry(1e-7));
         let a = evaluate(&model, &c, &mut g0, &mut h0, 1e-8, bodies).unwrap();
-        let b = evaluate_with(&model, &table, &c, &mut g1, &mut h1, 1e-8, bodies).unwrap();
+        let b = evaluate_with(&model, Some(&table), &c, &mut g1, &mut h1, 1e-8, bodies).unwrap();
         assert_eq!(h0, h1, "step {step}: history");
         assert_eq!(a.torque_i, b.torque_i, "step {step}: torque on i");
         assert_eq!(a.torque_j, b.torque_j, "step {step}: torque on j");
@@ -147,11 +147,11 @@ fn a_term_added_by_one_row_changes_its_force_and_nothing_else() {
     let mut h = ContactHistory::default();
     let mut g = geometry(-5e-9);
     assert!(evaluate(&model, &c, &mut g, &mut h, 1e-8, bodies).is_none());
-    let out = evaluate_with(&model, &table, &c, &mut g, &mut h, 1e-8, bodies).unwrap();
+    let out = evaluate_with(&model, Some(&table), &c, &mut g, &mut h, 1e-8, bodies).unwrap();
     assert_eq!(out.force, [0.0, 0.0, f0]);
     assert_eq!(out.torque_i, [0.0; 3]);
     let mut g = geometry(-20e-9);
-    assert!(evaluate_with(&model, &table, &c, &mut g, &mut h, 1e-8, bodies).is_none());
+    assert!(evaluate_with(&model, Some(&table), &c, &mut g, &mut h, 1e-8, bodies).is_none());
     // the table's range and validation come from the row
     assert_eq!(table.range(&c), 10e-9);
     let bad = WithPush {

@@ -314,27 +314,30 @@ pub fn evaluate(
     dt: f64,
     bodies: impl FnOnce() -> extra::PairBodies,
 ) -> Option<PairOut> {
-    evaluate_with(model, &model.extra, c, g, h, dt, bodies)
+    let extra = (!model.extra.is_empty()).then_some(&model.extra);
+    evaluate_with(model, extra, c, g, h, dt, bodies)
 }
 
-/// [`evaluate`] with the extra slot's terms taken from `extra` instead of `model.extra`: the
-/// extension point of a table of terms built outside the crate with [`crate::pair_terms!`].
+/// [`evaluate`] with the extra slot's terms taken from `extra` instead of `model.extra` (None:
+/// no extra term is on; a loop decides that once, not per pair): the extension point of a
+/// table of terms built outside the crate with [`crate::pair_terms!`].
 #[inline(always)]
 pub fn evaluate_with<X: ExtraTable>(
     model: &ContactModel,
-    extra: &X,
+    extra: Option<&X>,
     c: &PairCoeffs,
     g: &mut ContactGeometry,
     h: &mut ContactHistory,
     dt: f64,
     bodies: impl FnOnce() -> extra::PairBodies,
 ) -> Option<PairOut> {
-    // the extra terms' history first (the capillary bridge's hysteresis)
-    extra.update_history(h, g);
-    let extra = if extra.is_empty() {
-        0.0
-    } else {
-        extra.normal_force(g, c, &bodies())
+    // the extra terms' history first (the capillary bridge's hysteresis), then their force
+    let extra = match extra {
+        Some(x) => {
+            x.update_history(h, g);
+            x.normal_force(g, c, &bodies())
+        }
+        None => 0.0,
     };
     if g.delta <= 0.0 {
         if h.age > 0.0 {

@@ -11,7 +11,8 @@
 use crate::contact::extra::PairBodies;
 use crate::contact::hook::{PairAt, PairHook};
 use crate::contact::{
-    evaluate, ContactGeometry, ContactHistory, ContactModel, PairCoeffs, PairOut, Side,
+    evaluate_with, ContactGeometry, ContactHistory, ContactModel, ExtraTerms, PairCoeffs, PairOut,
+    Side,
 };
 use crate::neighbor::{Domain, NeighborList};
 use crate::particles::Spheres;
@@ -73,6 +74,8 @@ pub(crate) struct PairCtx<'a> {
     coeffs: &'a [PairCoeffs],
     nm: usize,
     model: &'a ContactModel,
+    /// The model's extra terms, None when none is on (decided once per loop).
+    extra: Option<&'a ExtraTerms>,
     dt: f64,
     range: f64,
 }
@@ -101,6 +104,7 @@ impl<'a> PairCtx<'a> {
             coeffs,
             nm,
             model,
+            extra: (!model.extra.is_empty()).then_some(&model.extra),
             dt,
             range,
         }
@@ -165,9 +169,11 @@ impl<'a> PairCtx<'a> {
         let mut g = ContactGeometry::pair(d, rsq.sqrt(), side(i, ri), side(j, rj));
         let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
         let c = &self.coeffs[ck];
-        let out = evaluate(self.model, c, &mut g, h, self.dt, || PairBodies {
-            charge: [s.charge[i], s.charge[j]],
-            radius: [ri, rj],
+        let out = evaluate_with(self.model, self.extra, c, &mut g, h, self.dt, || {
+            PairBodies {
+                charge: [s.charge[i], s.charge[j]],
+                radius: [ri, rj],
+            }
         });
         if g.delta > 0.0 {
             hook.contact(local, PairAt { i, j, k, kk, ck }, c, &g);

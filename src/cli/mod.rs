@@ -4,6 +4,7 @@
 
 mod batch;
 mod charge;
+mod charge_json;
 mod cohesion;
 mod dem;
 mod demo;

@@ -15,7 +15,7 @@
 //! `cargo run --release -p dem --example charge_tables -- [hold|window|all]` (default all).
 //! `bash bench/dem_charge_tables.sh` runs it.
 
-use dem::charge::{set_initial_charge, ChargeModel, RelaxSolver};
+use dem::charge::{ChargeModel, RelaxSolver};
 use dem::field::FieldSpec;
 use dem::laws::charge::CondenserModel;
 use dem::prelude::*;
@@ -73,7 +73,7 @@ fn charged_cloud(n: usize, seed: u64) -> World {
     }
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
     let mut w = b.build().expect("charged cloud");
-    set_initial_charge(&mut w, 1e-5, true, seed);
+    w.set_initial_charge(1e-5, true, seed);
     for v in w.spheres.v.iter_mut() {
         v[2] = -0.3;
     }
@@ -146,7 +146,7 @@ fn peer_bed(k: u32) -> World {
             std::process::exit(2);
         }
     };
-    set_initial_charge(&mut w, 1e-5, true, 1);
+    w.set_initial_charge(1e-5, true, 1);
     let mut m = ChargeModel::new(condenser(0.5), 5710.5);
     m.grounded = vec!["floor".into()];
     m.relax_every = k;

@@ -12,7 +12,6 @@
 //! `cargo run --release -p dem --example field_cost -- [REPEAT]` (default 7; run it with
 //! `RAYON_NUM_THREADS=1` for the one-thread figures). `bash bench/dem_field_cost.sh` runs it.
 
-use dem::charge::set_initial_charge;
 use dem::field::FieldSpec;
 use dem::prelude::*;
 use std::path::Path;
@@ -26,7 +25,7 @@ fn peer_bed_cost(repeat: usize) {
             std::process::exit(2);
         }
     };
-    set_initial_charge(&mut w, 1e-5, true, 3);
+    w.set_initial_charge(1e-5, true, 3);
     let mut best = f64::INFINITY;
     for _ in 0..repeat {
         // a fresh stage evaluates the field at the next force computation
@@ -90,7 +89,7 @@ fn blade_pile(blade_images: bool) -> (World, FieldSpec) {
         p,
     ));
     let mut w = b.build().expect("blade pile");
-    set_initial_charge(&mut w, 1e-5, true, 5);
+    w.set_initial_charge(1e-5, true, 5);
     let spec = FieldSpec {
         image_blade: Some(if blade_images {
             "blade".into()

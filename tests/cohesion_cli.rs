@@ -292,12 +292,14 @@ fn thickness_laws_over_several_powders_file() {
 
 /// Issue 5's end-to-end check, coupled from outside the engine: a short DEM run (softened
 /// modulus, gravity, DMT) where after every step the contacts the engine reports and the
-/// plate contacts become the resistor network of `dem::laws::charge::relax` with the GA film
+/// plate contacts become the resistor network of `dem::laws::charge::relax_network` with the GA film
 /// conductances of the oxide model. The particles touching the plate (directly or through a
 /// neighbour) lose their charge; the isolated one keeps it exactly.
 #[test]
 fn short_dem_run_drains_plate_contacts_and_keeps_isolated_charge() {
-    use dem::laws::charge::{relax, self_capacitance, Conductor, RelaxScratch, Sink};
+    use dem::laws::charge::{
+        relax_network, self_capacitance, Network, RelaxScratch, RELAX_TOLERANCE,
+    };
     use dem::prelude::*;
     let (presets, _) = tribospread::oxide::presets();
     let ga = presets.iter().find(|p| p.key == "ga").unwrap();
@@ -338,24 +340,14 @@ fn short_dem_run_drains_plate_contacts_and_keeps_isolated_charge() {
         world.step().unwrap();
         let s = &world.spheres;
         let caps: Vec<f64> = s.radius.iter().map(|&ri| self_capacitance(ri)).collect();
-        let mut edges = Vec::new();
-        world.for_each_contact(|i, j, _, g| {
-            edges.push(Conductor {
-                i,
-                j,
-                conductance_s: ga.contact_conductance(g.r_eff),
-            });
-        });
-        let sinks: Vec<Sink> = (0..s.len())
-            .filter(|&i| s.x[i][2] - s.radius[i] < 0.0)
-            .map(|i| Sink {
-                i,
-                conductance_s: ga.contact_conductance(s.radius[i]),
-            })
-            .collect();
+        let mut net = Network::default();
+        world.for_each_contact(|i, j, _, g| net.edge(i, j, ga.contact_conductance(g.r_eff)));
+        for i in (0..s.len()).filter(|&i| s.x[i][2] - s.radius[i] < 0.0) {
+            net.sink(i, ga.contact_conductance(s.radius[i]));
+        }
         let dt = world.dt;
         let mut q = world.spheres.charge.clone();
-        drained += relax(&mut q, &caps, &edges, &sinks, dt, &mut scratch)
+        drained += relax_network(&mut q, &caps, &net, dt, &mut scratch, RELAX_TOLERANCE)
             .unwrap()
             .to_ground_c;
         world.spheres.charge = q;
@@ -390,7 +382,8 @@ fn short_dem_run_drains_plate_contacts_and_keeps_isolated_charge() {
 /// 193 MPa give the same charge. Using the softened modulus for the area would not.
 #[test]
 fn dem_charging_is_unchanged_when_e_is_softened_1000x() {
-    use dem::laws::charge::{hertz_contact_area, self_capacitance, CondenserModel};
+    use dem::laws::charge::{self_capacitance, CondenserModel};
+    use dem::laws::hertz::contact_area_under_load;
     use dem::prelude::*;
     let r = 40e-6;
     let model = CondenserModel {
@@ -437,11 +430,11 @@ fn dem_charging_is_unchanged_when_e_is_softened_1000x() {
             }
             // elastic normal force of the run (its own, possibly softened, modulus)
             let f = 4.0 / 3.0 * c.e_star * r.sqrt() * delta.powf(1.5);
-            let a_phys = hertz_contact_area(f, r, c.e_star_physical);
+            let a_phys = contact_area_under_load(f, r, c.e_star_physical);
             let (dq, m) = model.incremental_transfer(a_phys, amax_phys, q_phys / cs);
             q_phys += dq;
             amax_phys = m;
-            let a_soft = hertz_contact_area(f, r, c.e_star);
+            let a_soft = contact_area_under_load(f, r, c.e_star);
             let (dq, m) = model.incremental_transfer(a_soft, amax_soft, q_soft / cs);
             q_soft += dq;
             amax_soft = m;

@@ -14,7 +14,6 @@
 use dem::powder::shape::ShapeDistribution;
 use dem::powder::{insert, Powder};
 use dem::prelude::*;
-use rand::SeedableRng;
 
 fn build(spheres_only: bool, bodies: usize, warmup_s: f64) -> World {
     let mut powder = Powder::preset("ga").expect("GA preset");
@@ -23,7 +22,7 @@ fn build(spheres_only: bool, bodies: usize, warmup_s: f64) -> World {
     }
     let templates = powder.shape_library().expect("clumps").templates();
     let ga = Powder::preset("ga").expect("GA preset");
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+    let mut rng = dem::rng::seeded(7);
     let mut draws = ga.draw_count(bodies, &mut rng);
     if spheres_only {
         for d in draws.iter_mut() {
@@ -38,7 +37,7 @@ fn build(spheres_only: bool, bodies: usize, warmup_s: f64) -> World {
     });
     opts.velocity = [0.0, 0.0, -0.4];
     opts.fill_fraction = 0.3;
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(8);
+    let mut rng = dem::rng::seeded(8);
     let placed = insert::rain(&templates, &draws, &opts, &mut rng).expect("rain");
     assert!(placed.not_placed.is_empty(), "no room for every body");
     let top = placed.region.max[2];

@@ -74,10 +74,10 @@
 
 use crate::contact::{ContactGeometry, PairCoeffs};
 use crate::laws::charge::{
-    clamp_to_breakdown, hertz_contact_duration, hertz_impact_max_area, one_minus_exp_neg,
-    relax_network_warm, relax_pairwise, relax_pairwise_sweep, self_capacitance, CondenserModel,
-    Network, PairEdge, RelaxScratch,
+    clamp_to_breakdown, one_minus_exp_neg, relax_network_warm, relax_pairwise,
+    relax_pairwise_sweep, self_capacitance, CondenserModel, Network, PairEdge, RelaxScratch,
 };
+use crate::laws::hertz::HertzImpact;
 use crate::laws::EPSILON_0;
 use crate::vec3::dot;
 use crate::world::World;
@@ -1066,10 +1066,16 @@ fn begin_pair(g: &ContactGeometry, c: &PairCoeffs, now: f64) -> ContactCharge {
 fn begin(vn: f64, m_eff: f64, r_eff: f64, e_sim: f64, e_phys: f64, now: f64) -> ContactCharge {
     let v0 = vn.max(0.0);
     if v0 > 0.0 {
+        let impact = |e_star| HertzImpact {
+            e_star,
+            r_eff,
+            m_eff,
+            speed: v0,
+        };
         ContactCharge {
             max_area: 0.0,
-            impact_end: now + hertz_contact_duration(m_eff, r_eff, e_sim, v0),
-            impact_area: hertz_impact_max_area(m_eff, r_eff, e_phys, v0),
+            impact_end: now + impact(e_sim).duration(),
+            impact_area: impact(e_phys).max_area(),
         }
     } else {
         ContactCharge {
@@ -1093,7 +1099,7 @@ struct ModelConsts {
 
 /// Contact area with the physical modulus: the larger of the load-controlled area of the
 /// simulated contact's elastic force, π (E*_sim/E*_phys)^(2/3) R* δ (= `area_factor` R* δ,
-/// equal to [`crate::laws::charge::hertz_contact_area`] of
+/// equal to [`crate::laws::hertz::contact_area_under_load`] of
 /// [`crate::contact::hertz::hertz_normal_force`]), and the peak area of a physical
 /// impact at v0 (computed at first touch), m².
 #[inline]
@@ -1126,12 +1132,7 @@ fn conduction_factor(st: &ContactCharge, physical: bool, impact_factor: f64, now
 /// is the engine's model, the total Q is exact.
 pub fn set_initial_charge(world: &mut World, q_per_m: f64, bipolar: bool, seed: u64) {
     fn sign(seed: u64, id: u64) -> f64 {
-        // SplitMix64 finaliser of (seed, id)
-        let mut z =
-            seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ id.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        if (z ^ (z >> 31)) & 1 == 0 {
+        if crate::rng::hash(seed, id) & 1 == 0 {
             1.0
         } else {
             -1.0
@@ -1345,7 +1346,7 @@ impl World {
 mod tests {
     use super::*;
     use crate::contact::hertz::hertz_normal_force;
-    use crate::laws::charge::hertz_contact_area;
+    use crate::laws::hertz::contact_area_under_load as hertz_contact_area;
 
     /// The per-pair area factor equals the load-controlled area of the Hertz force.
     #[test]

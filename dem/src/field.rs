@@ -55,6 +55,7 @@
 //! Not modelled: dielectric polarisation of the glass walls, the far field beyond r_c.
 
 mod multipole;
+pub use multipole::FieldKernel;
 
 use crate::laws::electrostatic::FengHays;
 use crate::laws::{COULOMB_K, EPSILON_0};
@@ -90,6 +91,9 @@ pub struct FieldSpec {
     /// Opening ratio θ of the multipole method: a far cell whose half-diagonal exceeds θ times
     /// its distance from the target is summed source by source (default 0.4).
     pub opening_ratio: f64,
+    /// Near-field kernels of the multipole method (default `"auto"`; [`FieldKernel`]): the
+    /// same field to round-off, another speed.
+    pub kernel: FieldKernel,
 }
 
 /// How [`FieldStage`] sums the field of the other charges within the cutoff.
@@ -116,6 +120,7 @@ impl Default for FieldSpec {
             method: FieldMethod::Multipole,
             cells_per_cutoff: 3.0,
             opening_ratio: 0.4,
+            kernel: FieldKernel::Auto,
         }
     }
 }
@@ -443,8 +448,14 @@ impl FieldStage {
                 self.spec.cells_per_cutoff,
                 self.plane,
             );
-            self.grid
-                .fields(self.cutoff_m, self.spec.opening_ratio, self.plane, n, out);
+            self.grid.fields(
+                self.cutoff_m,
+                self.spec.opening_ratio,
+                self.plane,
+                n,
+                out,
+                self.spec.kernel,
+            );
             return;
         }
         self.bin(&world.domain, xs, qs);

@@ -18,6 +18,7 @@
 //! world.run(1000, 100, |w| println!("t = {:.3e} s, KE = {:.3e} J", w.time, w.spheres.kinetic_energy())).unwrap();
 //! ```
 
+pub mod cells;
 pub mod charge;
 pub mod checkpoint;
 pub mod contact;
@@ -31,6 +32,7 @@ pub mod output;
 pub mod particles;
 pub mod powder;
 pub mod rigid;
+pub mod rng;
 pub mod scenario;
 pub mod vec3;
 pub mod walls;

@@ -137,15 +137,7 @@ impl PairProps {
     }
 }
 
-/// Effective modulus E* of two materials, Pa: 1/E* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂.
-pub fn effective_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
-    1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2)
-}
-
-/// Effective shear modulus G* of two materials, Pa (Mindlin): 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂.
-pub fn effective_shear_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
-    1.0 / (2.0 * (2.0 - nu1) * (1.0 + nu1) / e1 + 2.0 * (2.0 - nu2) * (1.0 + nu2) / e2)
-}
+pub use crate::laws::hertz::{effective_modulus, effective_shear_modulus};
 
 /// Rayleigh time of a sphere, s: t_R = π R √(ρ/G) / (0.1631 ν + 0.8766)
 /// (Ning & Thornton's approximation of the Rayleigh-wave speed; e.g. Li, Xu & Thornton,

@@ -12,6 +12,7 @@
 //! - Rows are sorted by j, rows by i, so the pair order is a pure function of the positions:
 //!   the build is deterministic and independent of the number of threads.
 
+use crate::cells::{counting_sort, CellGrid};
 use crate::contact::ContactHistory;
 use crate::vec3::Vec3;
 use rayon::prelude::*;
@@ -67,20 +68,16 @@ impl Domain {
     }
 }
 
-/// A uniform cell grid with particles binned by counting sort.
+/// The particles binned in a [`CellGrid`] of cells at least the neighbour cut-off wide
+/// ([`counting_sort`]).
 #[derive(Debug, Clone, Default)]
 pub struct Grid {
-    /// Cells per axis.
-    pub dims: [usize; 3],
-    /// Grid origin, m.
-    pub origin: Vec3,
-    /// Cell width per axis, m.
-    pub width: Vec3,
+    /// The cells.
+    pub cells: CellGrid,
     /// Start of each cell's particles in `list` (len = cells + 1).
     pub start: Vec<u32>,
     /// Particle indices ordered by cell.
     pub list: Vec<u32>,
-    cell_of: Vec<u32>,
 }
 
 impl Grid {
@@ -135,47 +132,19 @@ impl Grid {
             width[k] = l / dims[k] as f64;
             total = dims[0] * dims[1] * dims[2];
         }
-        let mut g = Grid {
+        let cells = CellGrid {
             dims,
             origin,
             width,
-            start: vec![0; total + 1],
-            list: vec![0; x.len()],
-            cell_of: vec![0; x.len()],
         };
-        for (i, p) in x.iter().enumerate() {
-            let c = g.cell(p);
-            g.cell_of[i] = c as u32;
-            g.start[c + 1] += 1;
-        }
-        for c in 0..total {
-            g.start[c + 1] += g.start[c];
-        }
-        let mut fill = g.start.clone();
-        for i in 0..x.len() {
-            let c = g.cell_of[i] as usize;
-            g.list[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
+        let cell_of: Vec<usize> = x.iter().map(|p| cells.cell(p)).collect();
+        let mut g = Grid {
+            cells,
+            start: Vec::new(),
+            list: Vec::new(),
+        };
+        counting_sort(&cell_of, |_| true, total, &mut g.start, &mut g.list);
         Ok(g)
-    }
-
-    #[inline]
-    fn coord(&self, p: &Vec3, k: usize) -> usize {
-        let c = ((p[k] - self.origin[k]) / self.width[k]).floor();
-        if c < 0.0 {
-            0
-        } else {
-            (c as usize).min(self.dims[k] - 1)
-        }
-    }
-
-    #[inline]
-    fn cell(&self, p: &Vec3) -> usize {
-        let cx = self.coord(p, 0);
-        let cy = self.coord(p, 1);
-        let cz = self.coord(p, 2);
-        (cz * self.dims[1] + cy) * self.dims[0] + cx
     }
 }
 
@@ -267,9 +236,10 @@ impl NeighborList {
         }
         // 2. new rows, in parallel over fixed chunks (deterministic order)
         const CHUNK: usize = 512;
-        let nx = grid.dims[0] as i64;
-        let ny = grid.dims[1] as i64;
-        let nz = grid.dims[2] as i64;
+        let cells = &grid.cells;
+        let nx = cells.dims[0] as i64;
+        let ny = cells.dims[1] as i64;
+        let nz = cells.dims[2] as i64;
         let offsets = |k: usize, dim: i64| -> Vec<i64> {
             if domain.periodic[k] {
                 match dim {
@@ -294,32 +264,20 @@ impl NeighborList {
                     let xi = x[i];
                     let ri = r[i];
                     let bi = body.map(|b| b[i]);
-                    let cx = grid.coord(&xi, 0) as i64;
-                    let cy = grid.coord(&xi, 1) as i64;
-                    let cz = grid.coord(&xi, 2) as i64;
+                    let [cx, cy, cz] = [0, 1, 2].map(|k| cells.coord(&xi, k));
                     let row_start = js.len();
+                    let step = |k: usize, c: usize, o: i64| {
+                        cells
+                            .axis_neighbour(k, c, o, domain.periodic[k])
+                            .map(|(c, _)| c)
+                    };
                     for &dz in &oz {
-                        let mut z = cz + dz;
-                        if domain.periodic[2] {
-                            z = z.rem_euclid(nz);
-                        } else if z < 0 || z >= nz {
-                            continue;
-                        }
+                        let Some(z) = step(2, cz, dz) else { continue };
                         for &dy in &oy {
-                            let mut y = cy + dy;
-                            if domain.periodic[1] {
-                                y = y.rem_euclid(ny);
-                            } else if y < 0 || y >= ny {
-                                continue;
-                            }
+                            let Some(y) = step(1, cy, dy) else { continue };
                             for &dx in &ox {
-                                let mut xx = cx + dx;
-                                if domain.periodic[0] {
-                                    xx = xx.rem_euclid(nx);
-                                } else if xx < 0 || xx >= nx {
-                                    continue;
-                                }
-                                let cell = ((z * ny + y) * nx + xx) as usize;
+                                let Some(xx) = step(0, cx, dx) else { continue };
+                                let cell = cells.index([xx, y, z]);
                                 for &jj in &grid.list
                                     [grid.start[cell] as usize..grid.start[cell + 1] as usize]
                                 {

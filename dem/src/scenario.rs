@@ -715,7 +715,8 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
                     lat.count
                 ));
             }
-            let mut rng = SplitMix(spec.seed.unwrap_or(1));
+            let mut rng = crate::rng::seeded(spec.seed.unwrap_or(1));
+            let mut unit = || rand::RngExt::random::<f64>(&mut rng);
             let v0 = lat.velocity.unwrap_or([0.0; 3]);
             let vj = lat.velocity_jitter.unwrap_or(0.0);
             let mut placed = 0;
@@ -725,23 +726,23 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
                         if placed == lat.count {
                             break 'fill;
                         }
-                        let r = lat.radius_min + (lat.radius_max - lat.radius_min) * rng.unit();
+                        let r = lat.radius_min + (lat.radius_max - lat.radius_min) * unit();
                         let slack = 0.5 * spacing - r;
                         let x = [
                             lat.lo[0]
                                 + (i as f64 + 0.5) * spacing
-                                + slack * (2.0 * rng.unit() - 1.0) * 0.9,
+                                + slack * (2.0 * unit() - 1.0) * 0.9,
                             lat.lo[1]
                                 + (j as f64 + 0.5) * spacing
-                                + slack * (2.0 * rng.unit() - 1.0) * 0.9,
+                                + slack * (2.0 * unit() - 1.0) * 0.9,
                             lat.lo[2]
                                 + (k as f64 + 0.5) * spacing
-                                + slack * (2.0 * rng.unit() - 1.0) * 0.9,
+                                + slack * (2.0 * unit() - 1.0) * 0.9,
                         ];
                         let v = [
-                            v0[0] + vj * (2.0 * rng.unit() - 1.0),
-                            v0[1] + vj * (2.0 * rng.unit() - 1.0),
-                            v0[2] + vj * (2.0 * rng.unit() - 1.0),
+                            v0[0] + vj * (2.0 * unit() - 1.0),
+                            v0[1] + vj * (2.0 * unit() - 1.0),
+                            v0[2] + vj * (2.0 * unit() - 1.0),
                         ];
                         builder.sphere_with(m, x, v, [0.0; 3], r);
                         placed += 1;
@@ -899,7 +900,6 @@ fn insert_powder(
     String,
 > {
     use crate::powder::{insert, preset, shape::ShapeDistribution, Powder};
-    use rand::SeedableRng;
     let mut powder: Powder = match (&ps.preset, &ps.file) {
         (Some(p), None) => Powder::preset(p).map_err(|e| format!("key `powder.preset`: {e}"))?,
         (None, Some(f)) => {
@@ -926,7 +926,7 @@ fn insert_powder(
         .shape_library()
         .map_err(|e| format!("[powder]: clump generation failed: {e}"))?;
     let templates = library.templates();
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut rng = crate::rng::seeded(seed);
     let draws = match (ps.count, ps.mass_kg) {
         (Some(n), None) if n > 0 => powder.draw_count(n, &mut rng),
         (None, Some(m)) if m.is_finite() && m > 0.0 => powder.draw_mass(m, &mut rng),
@@ -954,22 +954,6 @@ fn insert_powder(
         ));
     }
     Ok((placed, templates))
-}
-
-/// SplitMix64, a small seeded generator (Steele, Lea & Flood, OOPSLA 2014).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 #[cfg(test)]

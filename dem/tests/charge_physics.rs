@@ -6,8 +6,9 @@
 use dem::charge::{set_initial_charge, ChargeModel, RelaxSolver};
 use dem::contact::vdw::Vdw;
 use dem::field::{FieldMethod, FieldSpec};
-use dem::laws::charge::{hertz_impact_max_area, self_capacitance, CondenserModel};
+use dem::laws::charge::{self_capacitance, CondenserModel};
 use dem::laws::electrostatic::forces_with_floor_images;
+use dem::laws::hertz::HertzImpact;
 use dem::laws::vdw::VanDerWaals;
 use dem::laws::EPSILON_0;
 use dem::material::effective_modulus;
@@ -147,13 +148,8 @@ fn charge_is_conserved_to_round_off_without_sinks() {
         surface_energy: 0.0,
     });
     b.gravity([0.0; 3]);
-    let mut seed = 3u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = dem::rng::seeded(3);
+    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
     let n = 5;
     for k in 0..n {
         for j in 0..n {
@@ -442,7 +438,13 @@ fn charging_is_unchanged_when_the_modulus_is_softened_1000x() {
     );
     // and both equal the condenser charge of the physical Hertz peak area
     let e_phys = effective_modulus(E, NU, 203e9, 0.275);
-    let area = hertz_impact_max_area(mass(R), R, e_phys, 0.5);
+    let area = HertzImpact {
+        e_star: e_phys,
+        r_eff: R,
+        m_eff: mass(R),
+        speed: 0.5,
+    }
+    .max_area();
     let hand = EPSILON_0 * area / 300e-9 * 0.5;
     assert!(
         (q_stiff / hand - 1.0).abs() < 1e-6,
@@ -504,13 +506,8 @@ fn a_charged_particle_above_a_grounded_plate_falls_faster_by_the_image_force() {
 /// Random charged spheres above the plate, well apart.
 fn charged_cloud(n: usize, seed: u64) -> World {
     let (mut b, p, steel) = builder(193e6, 0.0);
-    let mut s = seed;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = dem::rng::seeded(seed);
+    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
     let mut placed: Vec<[f64; 3]> = Vec::new();
     while placed.len() < n {
         let x = [
@@ -745,13 +742,8 @@ fn two_material_lattice(
         surface_energy: gamma,
     });
     b.gravity([0.0; 3]);
-    let mut seed = 11u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = dem::rng::seeded(11);
+    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {
@@ -776,7 +768,7 @@ fn two_material_lattice(
 /// difference / largest initial charge).
 fn fused_pass_against_reference(mut w: World, l: f64, steps: usize) -> (usize, usize, usize, f64) {
     use dem::contact::hertz::hertz_normal_force;
-    use dem::laws::charge::hertz_contact_area;
+    use dem::laws::hertz::contact_area_under_load;
     use std::collections::HashMap;
     set_initial_charge(&mut w, 1e-5, true, 4);
     let (k_eff, z0, vc) = (0.7, 300e-9, 0.8);
@@ -829,7 +821,13 @@ fn fused_pass_against_reference(mut w: World, l: f64, steps: usize) -> (usize, u
                 let (vi, vj) = (vh(i), vh(j));
                 let vn = -(0..3).map(|k| (vi[k] - vj[k]) * d[k] / r).sum::<f64>();
                 let impact = if vn > 0.0 {
-                    hertz_impact_max_area(m_eff, r_eff, e_phys, vn)
+                    HertzImpact {
+                        e_star: e_phys,
+                        r_eff,
+                        m_eff,
+                        speed: vn,
+                    }
+                    .max_area()
                 } else {
                     0.0
                 };
@@ -837,7 +835,8 @@ fn fused_pass_against_reference(mut w: World, l: f64, steps: usize) -> (usize, u
             });
             seen.insert(key, ());
             contacts += 1;
-            let load = hertz_contact_area(hertz_normal_force(e_sim, r_eff, delta), r_eff, e_phys);
+            let load =
+                contact_area_under_load(hertz_normal_force(e_sim, r_eff, delta), r_eff, e_phys);
             let area = load.max(st.1);
             if area > st.0 {
                 let (mi, mj) = (s.material[i], s.material[j]);
@@ -1238,13 +1237,11 @@ fn relax_every_10_follows_the_every_step_relaxation_of_impacts() {
 
 /// The warm-started solve (started from the previous step's correction) reaches the
 /// backward-Euler solution within the solver tolerance, in fewer iterations than the start at
-/// q/C: 50 steps of a 400-body network at the default tolerance 1e-6, against `relax_to` at
-/// 1e-13 (the reference solver) step by step.
+/// q/C: 50 steps of a 400-body network at the default tolerance 1e-6, against the cold solve
+/// at 1e-13 (the reference) step by step.
 #[test]
 fn warm_start_gives_the_reference_solution_within_the_tolerance() {
-    use dem::laws::charge::{
-        relax_network, relax_network_warm, relax_to, Conductor, Network, RelaxScratch,
-    };
+    use dem::laws::charge::{relax_network, relax_network_warm, Network, RelaxScratch};
     // a chain of 400 bodies with random conductances, relaxing bipolar charges for 50 steps
     let n = 400;
     let c: Vec<f64> = (0..n)
@@ -1253,17 +1250,11 @@ fn warm_start_gives_the_reference_solution_within_the_tolerance() {
     let mut q: Vec<f64> = (0..n)
         .map(|i| if (i * 7919) % 3 == 0 { 1e-14 } else { -0.6e-14 })
         .collect();
-    let mut edges = Vec::new();
     let mut net = Network::default();
     for i in 0..n {
         for j in [i + 1, i + 17] {
             if j < n {
                 let g = 8e-9 * (0.5 + ((i * 13 + j) % 7) as f64 / 7.0);
-                edges.push(Conductor {
-                    i,
-                    j,
-                    conductance_s: g,
-                });
                 net.edge(i, j, g);
             }
         }
@@ -1285,7 +1276,7 @@ fn warm_start_gives_the_reference_solution_within_the_tolerance() {
         it_cold += relax_network(&mut qc, &c, &net, dt, &mut sc, 1e-6)
             .unwrap()
             .iterations;
-        relax_to(&mut qr, &c, &edges, &[], dt, &mut sr, 1e-13).unwrap();
+        relax_network(&mut qr, &c, &net, dt, &mut sr, 1e-13).unwrap();
         let ew: f64 = q
             .iter()
             .zip(&qr)

@@ -5,13 +5,12 @@
 use dem::powder::{insert, Powder};
 use dem::prelude::*;
 use dem::world::Placed;
-use rand::SeedableRng;
 
 fn bed() -> World {
     let powder = Powder::preset("ga").unwrap();
     let library = powder.shape_library().unwrap();
     let templates = library.templates();
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+    let mut rng = dem::rng::seeded(3);
     let mut draws = powder.draw_count(150, &mut rng);
     for d in draws.iter_mut() {
         d.diameter = d.diameter.clamp(40e-6, 90e-6);

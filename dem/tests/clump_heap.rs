@@ -25,7 +25,6 @@ use dem::powder::shape::ShapeDistribution;
 use dem::powder::{insert, Powder};
 use dem::prelude::*;
 use dem::rigid::quat::Quat;
-use rand::SeedableRng;
 
 const RHO: f64 = 7970.0;
 
@@ -100,7 +99,7 @@ fn heap(spheres_only: bool, bodies: usize, seed: u64) -> Heap {
     let library = powder.shape_library().unwrap();
     let templates = library.templates();
     // the same size draws for both powders: sizes from their own generator stream
-    let mut size_rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut size_rng = dem::rng::seeded(seed);
     let ga = Powder::preset("ga").unwrap();
     let mut draws = ga.draw_count(bodies, &mut size_rng);
     for d in draws.iter_mut() {
@@ -118,7 +117,7 @@ fn heap(spheres_only: bool, bodies: usize, seed: u64) -> Heap {
     });
     opts.velocity = [0.0, 0.0, -0.1];
     opts.fill_fraction = 0.2;
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed + 1);
+    let mut rng = dem::rng::seeded(seed + 1);
     let placed = insert::rain(&templates, &draws, &opts, &mut rng).unwrap();
     assert!(placed.not_placed.is_empty());
     let top = placed.region.max[2];

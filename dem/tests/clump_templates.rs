@@ -4,7 +4,6 @@
 use dem::powder::shape::MajorAxis;
 use dem::powder::templates::TemplateSet;
 use dem::powder::Powder;
-use rand::SeedableRng;
 use std::f64::consts::PI;
 
 /// ∫_a^b Σ c_k s^k ds for a polynomial with coefficients `c` (lowest power first).
@@ -166,7 +165,7 @@ fn sampled_template_fractions_match_the_file_within_binomial_error() {
     let lib = powder.shape_library().unwrap();
     assert_eq!(lib.classes.len(), 4, "three templates and the sphere rest");
     let n = 40_000;
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5);
+    let mut rng = dem::rng::seeded(5);
     let draws = powder.draw_count(n, &mut rng);
     let s = powder.summarise(&lib, &draws);
     let expected = [0.3, 0.15, 0.05, 0.5];

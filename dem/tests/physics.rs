@@ -2,7 +2,8 @@
 //! rolling resistance, DMT pull-off) and conservation laws.
 
 use dem::contact::damping::{damping_constant, restitution_of, tsuji_alpha, DampingLaw};
-use dem::contact::hertz::{hertz_contact_duration, hertz_normal_force};
+use dem::contact::hertz::hertz_normal_force;
+use dem::laws::hertz::HertzImpact;
 use dem::material::{effective_modulus, rayleigh_time};
 use dem::prelude::*;
 
@@ -115,7 +116,13 @@ fn elastic_contact_duration_matches_hertz_within_3_percent() {
     assert!((e - 1.0).abs() < 1e-3, "elastic impact returned e = {e}");
     let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
     let es = effective_modulus(E, NU, E, NU);
-    let theory = hertz_contact_duration(es, R / 2.0, m / 2.0, 0.1);
+    let theory = HertzImpact {
+        e_star: es,
+        r_eff: R / 2.0,
+        m_eff: m / 2.0,
+        speed: 0.1,
+    }
+    .duration();
     assert!(
         (tc - theory).abs() / theory < 0.03,
         "t_c {tc} vs Hertz {theory}"
@@ -330,13 +337,8 @@ fn elastic_frictionless_gas_conserves_energy_and_momentum() {
         .model(model_plain())
         .gravity([0.0; 3])
         .dt(Some(0.05 * t_rayleigh())); // dt / t_c ≈ 1/100
-    let mut seed = 12345u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rng = dem::rng::seeded(12345);
+    let mut rnd = || (rand::RngExt::random::<f64>(&mut rng)) * 2.0 - 1.0;
     for i in 0..n_side {
         for j in 0..n_side {
             for k in 0..n_side {

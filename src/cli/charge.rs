@@ -74,8 +74,8 @@ fn positive(flag: &str, v: f64) -> Result<f64, CliError> {
     }
 }
 
-fn measured(value: f64, source: &str) -> oxide::Quantity {
-    oxide::Quantity::given(value, source)
+fn measured(value: f64, source: &str) -> oxide::Measured {
+    oxide::Measured::given(value, source)
 }
 
 pub fn run(args: Args) -> CliResult {
@@ -202,7 +202,7 @@ pub fn run(args: Args) -> CliResult {
     Ok(0)
 }
 
-fn q(x: &oxide::Quantity) -> Value {
+fn q(x: &oxide::Measured) -> Value {
     json!({"value": x.value, "stderr": x.stderr, "assumed": x.assumed, "source": x.source})
 }
 

@@ -8,7 +8,6 @@ use dem::powder::psd::Basis;
 use dem::powder::shape::{class_index, CLASS_WIDTH};
 use dem::powder::templates::{TemplateProperties, TemplateSet};
 use dem::powder::{preset, Powder, SampleSummary, ShapeLibrary};
-use rand::SeedableRng;
 
 use super::{CliError, CliResult};
 
@@ -91,7 +90,7 @@ pub fn run(args: Args) -> CliResult {
     let library = powder
         .shape_library()
         .map_err(|e| CliError::input(format!("{source}: cannot build the class clumps: {e}")))?;
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(args.seed);
+    let mut rng = dem::rng::seeded(args.seed);
     let draws = powder.draw_count(args.n, &mut rng);
     let summary = powder.summarise(&library, &draws);
     if let Some(p) = &args.plot {

@@ -1,9 +1,12 @@
-//! Pure physical force and charge laws beside the contact terms: van der Waals ([`vdw`]),
-//! electrostatics ([`electrostatic`]), liquid bridges ([`capillary`]) and triboelectric
-//! charging with relaxation through the oxide films ([`charge`]).
+//! Pure physical force and charge laws beside the contact terms: Hertz elasticity
+//! ([`hertz`]), van der Waals ([`vdw`]), electrostatics ([`electrostatic`]), liquid bridges
+//! ([`capillary`]) and triboelectric charging with relaxation through the oxide films
+//! ([`charge`]). Each closed form lives here once; the contact terms and stages call it.
 //!
-//! Every law is a closed-form, allocation-free function of plain `f64` inputs in SI units
-//! (m, kg, s, N, C, V, F, Ω), with its formula and source in the doc comment, so that a contact
+//! Every law is a closed-form, allocation-free function of `f64` inputs in SI units
+//! (m, kg, s, N, C, V, F, Ω) — where a run of them could be swapped, a method of a small
+//! struct whose fields name them ([`hertz::HertzImpact`]) — with its formula and source in
+//! the doc comment, so that a contact
 //! loop can call it per pair and per step. Sign convention for scalar pair forces: a function
 //! named `*_attraction` returns the magnitude of an attractive force (≥ 0, pulling the two
 //! surfaces together along the line of centres); every other scalar force is positive when
@@ -14,11 +17,13 @@
 //! | [`vdw`] | Hamaker A·R*/(6 s²), sphere–plate, Rabinovich roughness | in contact and up to a cutoff gap |
 //! | [`electrostatic`] | Coulomb, image charges in a grounded floor, the paper's eq 10, contact-potential force, exact conducting sphere–plane | a field over a cutoff of a few diameters |
 //! | [`capillary`] | Willett et al. (2000) liquid bridge, Kelvin-radius volume from humidity, rupture distance | in contact and up to the rupture gap |
-//! | [`charge`] | condenser model Δq = k·C_c·(V_c − ΔV), Hertz area and duration with the physical modulus, breakdown cap, implicit resistor-network relaxation | per contact, per step |
+//! | [`hertz`] | effective moduli, Hertz force and contact radius at an overlap, contact area under a load, head-on impact overlap, area and duration | per contact, per step |
+//! | [`charge`] | condenser model Δq = k·C_c·(V_c − ΔV), breakdown cap, implicit resistor-network relaxation | per contact, per step |
 
 pub mod capillary;
 pub mod charge;
 pub mod electrostatic;
+pub mod hertz;
 pub mod vdw;
 
 /// Vacuum permittivity ε0 in F/m (CODATA 2018).

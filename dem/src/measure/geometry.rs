@@ -315,11 +315,11 @@ mod tests {
     #[test]
     fn agrees_with_monte_carlo() {
         // An independent estimate: count uniform points of the sphere's bounding cube.
-        use rand::{RngExt, SeedableRng};
+        use rand::RngExt;
         let r = 1.0;
         let b = Aabb::new([-0.2, 0.35, -1.5], [0.9, 2.0, 0.4]);
         let exact = sphere_box_volume([0.0; 3], r, &b);
-        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut rng = crate::rng::seeded(7);
         let n = 400_000;
         let mut hits = 0usize;
         for _ in 0..n {

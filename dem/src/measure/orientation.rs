@@ -209,13 +209,8 @@ mod tests {
     #[test]
     fn isotropic_axes_give_zero_within_the_stated_scatter() {
         // uniform directions on the sphere from a fixed low-discrepancy-free LCG
-        let mut state = 12345u64;
-        let mut u = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::seeded(12345);
+        let mut u = || rand::RngExt::random::<f64>(&mut rng);
         let axes: Vec<[f64; 3]> = (0..2000)
             .map(|_| {
                 let z = 2.0 * u() - 1.0;

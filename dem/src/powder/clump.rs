@@ -680,8 +680,8 @@ mod tests {
             n in 2usize..=5,
             seed in proptest::prelude::any::<u64>(),
         ) {
-            use rand::{RngExt, SeedableRng};
-            let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+            use rand::RngExt;
+            let mut rng = crate::rng::seeded(seed);
             let mut spheres = vec![sph([0.0; 3], 1.0)];
             for _ in 1..n {
                 // attach to a random earlier member, overlapping it

@@ -388,7 +388,6 @@ pub fn rain<R: Rng + ?Sized>(
 mod tests {
     use super::*;
     use crate::powder::clump::Sphere;
-    use rand::SeedableRng;
 
     fn templates() -> Vec<ClumpTemplate> {
         let pair = [
@@ -410,7 +409,7 @@ mod tests {
     }
 
     fn draws(n: usize, seed: u64) -> Vec<BodyDraw> {
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut rng = crate::rng::seeded(seed);
         (0..n)
             .map(|_| BodyDraw {
                 template: (rng.random::<f64>() < 0.6) as usize,
@@ -448,7 +447,7 @@ mod tests {
             min: [0.0, 0.0, 1e-3],
             max: [2e-3, 1e-3, 1.5e-3],
         };
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let mut rng = crate::rng::seeded(9);
         let ins = rain(&t, &d, &RainOptions::new(region), &mut rng).unwrap();
         assert!(ins.not_placed.is_empty());
         assert_eq!(ins.bodies.len(), d.len());
@@ -492,7 +491,7 @@ mod tests {
                 &t,
                 &d,
                 &RainOptions::new(region),
-                &mut rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed),
+                &mut crate::rng::seeded(seed),
             )
             .unwrap()
         };
@@ -504,13 +503,7 @@ mod tests {
             attempts: 50,
             ..RainOptions::new(region)
         };
-        let ins = rain(
-            &t,
-            &d,
-            &opts,
-            &mut rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5),
-        )
-        .unwrap();
+        let ins = rain(&t, &d, &opts, &mut crate::rng::seeded(5)).unwrap();
         assert!(!ins.not_placed.is_empty());
         assert_eq!(ins.bodies.len() + ins.not_placed.len(), d.len());
         assert_no_overlap(&ins);
@@ -519,12 +512,7 @@ mod tests {
             ..RainOptions::new(region)
         };
         assert_eq!(
-            rain(
-                &t,
-                &d,
-                &bad,
-                &mut rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5)
-            ),
+            rain(&t, &d, &bad, &mut crate::rng::seeded(5)),
             Err(InsertError::BadFill(0.6))
         );
     }

@@ -15,10 +15,9 @@
 //!
 //! ```
 //! use dem::powder::{insert, Powder};
-//! use rand::SeedableRng;
 //! let powder = Powder::preset("prep").unwrap();
 //! let library = powder.shape_library().unwrap();
-//! let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(1);
+//! let mut rng = dem::rng::seeded(1);
 //! let draws = powder.draw_count(200, &mut rng);
 //! let region = insert::Region { min: [0.0; 3], max: [2e-3, 1e-3, 1e-3] };
 //! let bodies = insert::rain(&library.templates(), &draws, &insert::RainOptions::new(region), &mut rng).unwrap();

@@ -488,7 +488,6 @@ pub fn sample_d_values(diameters: &[f64], basis: Basis) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
 
     fn rel(a: f64, b: f64) -> f64 {
         (a / b - 1.0).abs()
@@ -539,7 +538,7 @@ mod tests {
     }
 
     /// 1e5 draws on each basis: the sample's D-values on that basis against the model's.
-    fn check_draws(dist: &SizeDistribution, rng: &mut rand::rngs::Xoshiro256PlusPlus, label: &str) {
+    fn check_draws(dist: &SizeDistribution, rng: &mut crate::rng::SeededRng, label: &str) {
         for basis in [Basis::Number, Basis::Volume] {
             let draws: Vec<f64> = (0..100_000).map(|_| dist.sample(rng, basis)).collect();
             let s = sample_d_values(&draws, Basis::Number);
@@ -560,7 +559,7 @@ mod tests {
 
     #[test]
     fn sampled_d_values_match_within_2_percent_for_1e5_draws() {
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(2026);
+        let mut rng = crate::rng::seeded(2026);
         let (t, _) =
             TruncatedLogNormal::from_d_values([42e-6, 75e-6, 130e-6], Basis::Volume, 25e-6, 180e-6)
                 .unwrap();

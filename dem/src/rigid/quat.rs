@@ -289,8 +289,8 @@ mod tests {
 
     #[test]
     fn uniform_orientations_are_unit_and_isotropic() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+        use rand::RngExt;
+        let mut rng = crate::rng::seeded(7);
         let mut mean = [0.0; 3];
         let n = 20_000;
         for _ in 0..n {

@@ -243,8 +243,13 @@ fn rendered_sequence_gives_the_particle_velocity() {
     let cam = Camera::new(10e-6, 256, 192); // 10 µm/px, 2.56 × 1.92 mm
     let dt = 1e-3; // 1000 frames/s
                    // Particles of 30–60 µm diameter in a loose monolayer; velocity v_x(z) = 1 mm/s + 2 s⁻¹ · z.
-    let mut rng = dem::rng::seeded(99);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut state = 99u64;
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
     let n = 2500;
     let x0: Vec<f64> = (0..n).map(|_| -0.2e-3 + rnd() * 3.0e-3).collect();
     let z: Vec<f64> = (0..n).map(|_| rnd() * 1.92e-3).collect();

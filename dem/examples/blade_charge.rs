@@ -39,8 +39,15 @@ fn main() {
     });
     b.gravity([0.0, 0.0, -9.81]);
     // a loose lattice of 300 spheres, diameters 40-60 um, in front of the blade
-    let mut rng = dem::rng::seeded(seed);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
     // clumps: the PREP shape classes (multi-sphere clumps), every member charged with its own
     // random sign (`clumps`, as dem::charge::set_initial_charge does) or one sign per clump
     // (`clumps1`)

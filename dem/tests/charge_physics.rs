@@ -148,8 +148,13 @@ fn charge_is_conserved_to_round_off_without_sinks() {
         surface_energy: 0.0,
     });
     b.gravity([0.0; 3]);
-    let mut rng = dem::rng::seeded(3);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut seed = 3u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
     let n = 5;
     for k in 0..n {
         for j in 0..n {
@@ -506,8 +511,13 @@ fn a_charged_particle_above_a_grounded_plate_falls_faster_by_the_image_force() {
 /// Random charged spheres above the plate, well apart.
 fn charged_cloud(n: usize, seed: u64) -> World {
     let (mut b, p, steel) = builder(193e6, 0.0);
-    let mut rng = dem::rng::seeded(seed);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut s = seed;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
     let mut placed: Vec<[f64; 3]> = Vec::new();
     while placed.len() < n {
         let x = [
@@ -742,8 +752,13 @@ fn two_material_lattice(
         surface_energy: gamma,
     });
     b.gravity([0.0; 3]);
-    let mut rng = dem::rng::seeded(11);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut seed = 11u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {

@@ -24,8 +24,13 @@ fn bed(n_side: usize) -> World {
         twisting: true,
         ..ContactModel::default()
     });
-    let mut rng = dem::rng::seeded(7);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut seed = 7u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
     for k in 0..4 {
         for j in 0..n_side {
             for i in 0..n_side {

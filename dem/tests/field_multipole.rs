@@ -115,8 +115,13 @@ fn multipole_expansion_error_alone_is_within_its_bound() {
         surface_energy: 0.0,
     });
     // jittered lattice, radii 12.5-45 um, spacing 95 um
-    let mut rng = dem::rng::seeded(3);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut s = 3u64;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
     for ix in 0..15 {
         for iy in 0..15 {
             for iz in 0..14 {

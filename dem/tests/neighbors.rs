@@ -45,8 +45,13 @@ fn check(domain: Domain, x: Vec<[f64; 3]>, r: Vec<f64>, extra: f64) {
 
 #[test]
 fn polydisperse_periodic_random() {
-    let mut rng = dem::rng::seeded(99);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
     for periodic in [[true, true, false], [false; 3], [true; 3]] {
         let l = 2e-3;
         let n = 1500;

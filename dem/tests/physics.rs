@@ -337,8 +337,13 @@ fn elastic_frictionless_gas_conserves_energy_and_momentum() {
         .model(model_plain())
         .gravity([0.0; 3])
         .dt(Some(0.05 * t_rayleigh())); // dt / t_c ≈ 1/100
-    let mut rng = dem::rng::seeded(12345);
-    let mut rnd = || (rand::RngExt::random::<f64>(&mut rng)) * 2.0 - 1.0;
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
     for i in 0..n_side {
         for j in 0..n_side {
             for k in 0..n_side {

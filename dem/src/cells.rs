@@ -82,6 +82,7 @@ impl CellGrid {
 /// Stable counting sort of the indices i < `cells.len()` with `keep(i)` by their cell
 /// `cells[i]` (< `total`): on return cell c holds `idx[start[c]..start[c + 1]]`, in increasing
 /// i. `start` and `idx` are reused (no allocation once grown, but the fill cursor).
+#[inline]
 pub fn counting_sort(
     cells: &[usize],
     keep: impl Fn(usize) -> bool,

@@ -43,6 +43,7 @@ impl Multipole {
     }
 
     /// The multipole of the images of this cell's charges in the plane (p0, n).
+    #[inline]
     pub(super) fn mirrored(&self, p0: Vec3, n: Vec3) -> Multipole {
         let hc = dot(sub(self.c, p0), n);
         let c = [
@@ -105,6 +106,7 @@ impl FarSoa {
     pub(super) const ROWS: usize = 13;
 
     /// Fills `self` with the far cells `far` (the buffer is reused between cells).
+    #[inline]
     pub(super) fn fill(&mut self, grid: &MultipoleGrid, far: &[Neighbour]) {
         let count = far.len();
         let len = count.div_ceil(8) * 8;

@@ -74,6 +74,7 @@ pub(crate) struct Sources<'a> {
 }
 
 /// True when the eight-wide near-field kernel can run here (x86-64 with AVX-512F).
+#[inline]
 pub(super) fn wide_kernel() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -87,6 +88,7 @@ pub(super) fn wide_kernel() -> bool {
 
 impl MultipoleGrid {
     /// The one-sided near field at `xi` of the runs of sources `near` within the cutoff.
+    #[inline]
     pub(super) fn near_one_sided(
         &self,
         xi: Vec3,
@@ -170,6 +172,7 @@ impl MultipoleGrid {
         }
     }
 
+    #[inline]
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(super) fn sources(&self) -> Sources<'_> {
         Sources {

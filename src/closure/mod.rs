@@ -27,6 +27,7 @@ pub mod measured;
 pub mod model;
 pub mod observable;
 pub mod report;
+pub mod rng;
 pub mod simulator;
 pub mod spread_sim;
 pub mod surrogate;

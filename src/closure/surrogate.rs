@@ -57,11 +57,11 @@
 use super::effect::Effect;
 use super::model::{ModelConfig, PowderModel};
 use super::observable::{Observable, Observables};
+use super::rng::SplitMix64;
 use super::simulator::Simulator;
 use dem::laws::capillary::CapillaryBridge;
 use dem::laws::electrostatic::FengHays;
 use dem::laws::vdw::{Roughness, VanDerWaals};
-use rand_distr::{Distribution, StandardNormal};
 use std::f64::consts::PI;
 
 /// Standard gravity, m/s².
@@ -330,8 +330,8 @@ impl Simulator for Surrogate {
         let mut obs = self.physics(config)?;
         let rel = 1.0 / self.window_particles.sqrt();
         for (o, v) in obs.0.iter_mut() {
-            let xi: f64 = StandardNormal.sample(&mut dem::rng::stream(seed, *o as u64 + 1));
-            *v *= 1.0 + rel * xi;
+            let mut rng = SplitMix64::derived(seed, *o as u64 + 1);
+            *v *= 1.0 + rel * rng.normal();
         }
         Ok(obs)
     }

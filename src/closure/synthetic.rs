@@ -10,8 +10,8 @@
 use super::measured::{Kind, MeasuredSet, MeasuredValue};
 use super::model::{EffectStrength, ModelConfig};
 use super::observable::{Observable, Observables};
+use super::rng::SplitMix64;
 use super::simulator::{Executor, RunRequest, Simulator};
-use rand_distr::{Distribution, StandardNormal};
 
 /// Offset between the loop's seeds and the seeds of the synthetic measurement.
 pub const MEASUREMENT_SEED_OFFSET: u64 = 1_000_003;
@@ -90,15 +90,12 @@ pub fn synthetic_measurements(
         let Some(v) = mean.get(o) else { continue };
         let (u, assumed, why) = uncertainty_for(uncertainties, &declared.powder.name, o);
         let sd = scatter.get(o).unwrap_or(0.0);
-        let xi: f64 = StandardNormal.sample(&mut dem::rng::stream(
-            seed ^ 0x005E_ED0F_DA7A,
-            o as u64 + 101,
-        ));
+        let mut rng = SplitMix64::derived(seed ^ 0x005E_ED0F_DA7A, o as u64 + 101);
         out.push(MeasuredValue {
             powder: declared.powder.name.clone(),
             observable: o,
             kind: Kind::Simulation,
-            value: v + u * xi,
+            value: v + u * rng.normal(),
             // stated noise plus the scatter of the mean over the measurement seeds
             uncertainty: (u * u + sd * sd / n_meas).sqrt(),
             uncertainty_assumed: assumed,

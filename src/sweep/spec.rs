@@ -22,6 +22,7 @@
 
 use crate::closure::effect::Effect;
 use crate::closure::model::{ModelConfig, PowderModel};
+use crate::closure::rng::fnv1a64;
 use crate::closure::simulator::RunRequest;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -254,26 +255,9 @@ fn effect_list() -> String {
         .join(", ")
 }
 
-/// FNV-1a 64-bit hash of bytes (stable identifiers for runs).
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fnv1a64_matches_its_test_vector() {
-        // FNV-1a test vectors: "" -> offset basis, "a" -> 0xaf63dc4c8601ec8c
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-    }
 
     #[test]
     fn grid_times_seeds_in_a_fixed_order() {

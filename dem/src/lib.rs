@@ -33,6 +33,7 @@
 //! assert!(world.spheres.charge[0] != 0.0, "the contact with the floor charged the sphere");
 //! ```
 
+pub mod cells;
 pub mod charge;
 pub mod checkpoint;
 pub mod contact;
@@ -47,6 +48,7 @@ pub mod particles;
 pub mod pipeline;
 pub mod powder;
 pub mod rigid;
+pub mod rng;
 pub mod scenario;
 pub mod state;
 pub mod vec3;

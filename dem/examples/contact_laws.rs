@@ -7,7 +7,7 @@
 //!
 //! `cargo run --release -p dem --example contact_laws`
 
-use dem::contact::hertz::hertz_contact_duration;
+use dem::laws::hertz::HertzImpact;
 use dem::material::{effective_modulus, rayleigh_time};
 use dem::prelude::*;
 use std::f64::consts::PI;
@@ -155,7 +155,13 @@ fn main() {
     let (e1, tc) = pair_impact(1.0, 0.02);
     let m = RHO * 4.0 / 3.0 * PI * R.powi(3);
     let es = effective_modulus(E, NU, E, NU);
-    let hertz = hertz_contact_duration(es, R / 2.0, m / 2.0, 0.1);
+    let hertz = HertzImpact {
+        e_star: es,
+        r_eff: R / 2.0,
+        m_eff: m / 2.0,
+        speed: 0.1,
+    }
+    .duration();
     println!(
         "| undamped impact at 0.1 m/s: contact duration (µs) | {:.4} | {:.4} (Hertz) | {:+.2e} |",
         tc * 1e6,

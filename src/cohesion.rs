@@ -355,7 +355,7 @@ fn conclude(p: &Powder, rows: &[CohesionRow]) -> (String, Vec<String>) {
         )
     };
     let conclusion = format!(
-        "{} over {}–{} um: {}; {}.",
+        "{} over {}–{} um: {}; {} (this treats the charges as points and caps them at the bulk 3 MV/m; the conductor-model note below lifts both assumptions).",
         p.key.to_uppercase(),
         sig(d_lo),
         sig(d_hi),

@@ -39,11 +39,11 @@ pub fn from_bytes(bytes: &[u8]) -> Result<World, String> {
     if v != VERSION {
         return Err(if v < VERSION {
             format!(
-                "checkpoint format version {v} is older than this build's version {VERSION} (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state, version 5 the choice of relaxation solver, version 6 the slimmer per-contact charge state, version 7 the electrical condition of each wall); rerun the scenario from the start"
+                "checkpoint format version {v} is older than the version {VERSION} this binary reads (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state, version 5 the choice of relaxation solver, version 6 the slimmer per-contact charge state, version 7 the electrical condition of each wall); rerun the scenario from the start"
             )
         } else {
             format!(
-                "checkpoint format version {v} is newer than this build's version {VERSION}; use the build that wrote it"
+                "checkpoint format version {v} is newer than the version {VERSION} this binary reads; use the binary that wrote it"
             )
         });
     }

@@ -30,8 +30,7 @@
 //! in the near cells once, for both (Newton's third law, with the pair's images sharing one
 //! distance; module `multipole`). Either way the order of every addition is fixed by the
 //! particles and the grid, so the result does not depend on the number of threads. One
-//! evaluation on the 10k peer bed, one thread: ≈ 16–18 ms (it was 22 ms before the symmetric
-//! near sum and the far-kernel changes; docs/charge-in-dem.md, "Cost, issue 5 field session").
+//! evaluation's cost on the 10k peer bed is in docs/results.md (`bash bench/dem_field_cost.sh`).
 //! The field of the other
 //! charges is recomputed every `update_every` steps (and whenever particles were re-ordered)
 //! and held in between; the own floor image and eq 10 use the current height and charge every

@@ -74,7 +74,7 @@ pub(crate) fn load(path: &Path, spec: &SpreadSpec) -> Result<Saved, String> {
     let v = u32::from_le_bytes(v);
     if v != FORMAT {
         return Err(format!(
-            "{}: spreading checkpoint format {v}, this build reads format {FORMAT}; rerun from the start",
+            "{}: spreading checkpoint format {v}, this binary reads format {FORMAT}; rerun from the start",
             path.display()
         ));
     }

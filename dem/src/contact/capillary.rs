@@ -11,8 +11,8 @@
 //! value F(s_a), whatever the overlap. This matters with softened contacts: the simulated
 //! overlap is (E/E_sim)^(2/3) times the physical one (≈ 1000× at 5 MPa for steel), so a gap that
 //! shrank with the overlap would hand a rough contact the smooth-sphere force F(0) (57× F(5 nm)
-//! for PREP at RH 0.4) as soon as the softened overlap passed s_a — the cause of the overlap-guard
-//! stops of earlier versions (docs/charge-in-dem.md, "Capillary bridges").
+//! for PREP at RH 0.4) as soon as the softened overlap passed s_a, and the overlap guard would stop the run
+//! (docs/charge-in-dem.md, "Capillary bridges").
 //!
 //! **Hysteresis** (Lian, Thornton & Adams 1993; Willett et al.
 //! 2000): a bridge forms when the bodies touch, acts on separation out to the rupture distance

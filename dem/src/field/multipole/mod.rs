@@ -46,10 +46,8 @@
 //! one-sided too. The symmetric sum equals the one-sided one to round-off (≤ 1e-14 relative,
 //! tested); the scenario's `[field] kernel = "one-sided"` (or `"portable"`,
 //! `"portable-one-sided"`: without AVX-512; [`FieldKernel`]) switches the kernels for tests
-//! and measurements. Measured on the 10k peer bed, one
-//! thread, one evaluation (docs/charge-in-dem.md, "Cost, issue 5 field session"): 15.7–16.2 ms
-//! against 17.3–17.7 ms one-sided and 22.2 ms before this work; 444 instead of 658 near-field
-//! source visits per particle (≈ 230 of them the opened far cells', one-sided).
+//! and measurements. The cost of one evaluation on the 10k peer bed, symmetric against
+//! one-sided, is in docs/results.md (`bash bench/dem_field_cost.sh`).
 //!
 //! **Far cells** of a target cell are listed nearest first (one sorted offset list per
 //! evaluation), so that the cells one target expands share the eight-wide groups, and a

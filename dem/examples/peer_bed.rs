@@ -43,6 +43,8 @@ fn main() {
         rolling: RollingLaw::Sds { k_roll, gamma_roll },
         twisting: true,
         cohesion: true,
+        // in.steel_dense: the physical γ at the softened modulus
+        cohesion_scaling: dem::contact::dmt::CohesionScaling::Off,
         ..ContactModel::default()
     });
     b.dt(Some(8.7276e-8))

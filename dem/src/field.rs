@@ -195,6 +195,9 @@ pub struct FieldStage {
     pub spec: FieldSpec,
     /// The image plane: (point, unit normal into the domain), or none.
     pub plane: Option<(Vec3, Vec3)>,
+    /// The image plane wall's material index.
+    #[serde(default)]
+    plane_material: Option<u16>,
     /// The blade whose leading face can hold images: (wall index, axis, sign of the face
     /// normal). Whether it does is [`FieldStage::image_blade`].
     pub blade: Option<(usize, usize, f64)>,
@@ -305,13 +308,13 @@ impl FieldStage {
                 .iter()
                 .find(|w| w.name == name)
                 .map(|w| match &w.shape {
-                    WallShape::Plane(p) => Ok((p.point, p.normal)),
+                    WallShape::Plane(p) => Ok((p.point, p.normal, w.material)),
                     WallShape::Blade(_) => Err(format!(
                         "field.image_plane: wall `{name}` is a blade, not a plane"
                     )),
                 })
         };
-        let plane = match spec.image_plane.as_deref() {
+        let plane_wall = match spec.image_plane.as_deref() {
             Some("") => None,
             Some(name) => Some(
                 find(name)
@@ -322,6 +325,8 @@ impl FieldStage {
                 None => None,
             },
         };
+        let plane = plane_wall.map(|(p, n, _)| (p, n));
+        let plane_material = plane_wall.map(|(_, _, m)| m);
         if let Some((_, n)) = plane {
             for k in 0..3 {
                 if env.domain.periodic[k] && n[k].abs() > 1e-12 {
@@ -354,6 +359,7 @@ impl FieldStage {
         Ok(FieldStage {
             spec,
             plane,
+            plane_material,
             blade,
             blade_if_grounded,
             cutoff_m: cutoff,
@@ -439,6 +445,7 @@ impl FieldStage {
                 normal,
                 contact_gap: self.spec.contact_gap_m,
                 alpha: self.spec.feng_hays.alpha,
+                material: self.plane_material,
             });
             self.near_pairs = near::add_near_forces(&nc, &mut self.near, env, s, stale, plate);
             if nc.induced_dipoles && self.dipole_force.len() == n {

@@ -411,15 +411,29 @@ fn the_field_stage_gives_the_two_conductor_force_between_near_cores() {
                     })
                     .unwrap();
                     w.compute_forces();
-                    w.spheres.force[1 - ia][0] - f0
+                    let physical = w.field_forces().unwrap()[1 - ia][0];
+                    let k = w.coeffs(pa, pa).cohesion_factor;
+                    (w.spheres.force[1 - ia][0] - f0, physical, k)
                 };
-                let with = force(Some(near));
-                let point = force(None);
+                let (with, physical, k) = force(Some(near));
+                let (point, _, _) = force(None);
                 let want =
                     SpherePair::with_films(ra, rb, gap.max(0.0), FILM.film()).force([qa, qb]);
                 assert!(
-                    (with - want).abs() <= 0.02 * want.abs(),
-                    "R {ra}/{rb} gap {gap} q ({qa}, {qb}): stage {with} N, conductors {want} N"
+                    (physical - want).abs() <= 0.02 * want.abs(),
+                    "R {ra}/{rb} gap {gap} q ({qa}, {qb}): stage {physical} N, conductors {want} N"
+                );
+                // touching films at 193 MPa: the excess over the point charges is scaled like
+                // DMT's pull-off, (E*_sim/E*)^(2/5); apart, the physical force
+                let scaled = if gap < 0.0 {
+                    assert!((k - (193e6_f64 / E).powf(0.4)).abs() < 0.02 * k, "factor {k}");
+                    point + k * (want - point)
+                } else {
+                    want
+                };
+                assert!(
+                    (with - scaled).abs() <= 0.02 * scaled.abs(),
+                    "R {ra}/{rb} gap {gap} q ({qa}, {qb}): step {with} N, expected {scaled} N"
                 );
                 if qb != 0.0 && gap < 0.0 {
                     assert!(
@@ -457,19 +471,28 @@ fn a_charged_core_on_the_plate_is_pulled_across_its_film() {
         })
         .unwrap();
         w.compute_forces();
-        w.spheres.force[0][2] - f0
+        let physical = w.field_forces().unwrap()[0][2];
+        let k = w.coeffs(pa, steel).cohesion_factor;
+        (w.spheres.force[0][2] - f0, physical, k)
     };
     let near = NearConductors::new(FILM.thickness_m, FILM.permittivity);
-    let with = force(Some(near));
-    let point = force(None);
+    let (with, physical, k) = force(Some(near));
+    let (point, _, _) = force(None);
     let want = -sphere_plane_attraction(
         q,
         r - FILM.thickness_m,
         FILM.thickness_m / FILM.permittivity,
     );
     assert!(
-        (with - want).abs() < 1e-9 * want.abs(),
-        "{with} N vs {want} N"
+        (physical - want).abs() < 1e-9 * want.abs(),
+        "{physical} N vs {want} N"
+    );
+    // the run's own step: the excess over eq 10's image scaled like DMT's pull-off at 193 MPa
+    assert!(k < 0.1, "factor {k}");
+    let scaled = point + k * (want - point);
+    assert!(
+        (with - scaled).abs() < 1e-9 * scaled.abs(),
+        "{with} N vs {scaled} N"
     );
     let image = -q * q / (16.0 * PI * dem::laws::EPSILON_0 * r * r);
     assert!(

@@ -1,7 +1,9 @@
 //! Contact-potential (capacitor) attraction between touching conductors as a registered pair
 //! term (scenario `[contact.contact_potential]`): F = π ε0 R* U²/z while the bodies overlap,
 //! the Derjaguin limit of ½U² dC/dz for two conductors at potential difference U across an
-//! effective gap z (for an oxide film of permittivity εr use z = d_ox/εr).
+//! effective gap z (for an oxide film of permittivity εr use z = d_ox/εr). Like DMT's
+//! pull-off it is constant over the overlap, so a softened contact scales it by the pair's
+//! [`PairCoeffs::cohesion_factor`] (the cohesion scaling) to keep its separation work.
 //! See [`crate::laws::electrostatic::contact_potential_attraction`].
 
 use super::extra::{PairBodies, PairTerm};
@@ -43,9 +45,9 @@ impl PairTerm for ContactPotential {
         0.0
     }
     #[inline(always)]
-    fn normal_force(&self, g: &ContactGeometry, _c: &PairCoeffs, _b: &PairBodies) -> f64 {
+    fn normal_force(&self, g: &ContactGeometry, c: &PairCoeffs, _b: &PairBodies) -> f64 {
         if g.delta > 0.0 {
-            -contact_potential_attraction(g.r_eff, self.u_v, self.gap_m)
+            -c.cohesion_factor * contact_potential_attraction(g.r_eff, self.u_v, self.gap_m)
         } else {
             0.0
         }

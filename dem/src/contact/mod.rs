@@ -177,6 +177,14 @@ pub struct PairCoeffs {
     /// ([`CohesionLimit::factor`]; 1 by default).
     #[serde(default = "one")]
     pub cohesion_limit: f64,
+    /// The cohesion scaling's factor for this pair, (E*_sim/E*)^(2/5) or 1
+    /// ([`dmt::CohesionScaling::factor`]), whether or not DMT is on. It also scales the
+    /// attractions that, like DMT's, act while the films touch and keep their value over the
+    /// overlap: the contact-potential term and the conductor near field of touching cores
+    /// ([`crate::field::NearConductors`]). Left unscaled: van der Waals, SJKR and capillary
+    /// bridges.
+    #[serde(default = "one")]
+    pub cohesion_factor: f64,
 }
 
 impl PairCoeffs {
@@ -212,6 +220,7 @@ impl PairCoeffs {
             } else {
                 0.0
             },
+            cohesion_factor: model.cohesion_scaling.factor(e_star, e_star_physical),
             props,
             mats: [0, 0],
             cohesion_limit: model.cohesion_limit.default.factor(),

@@ -15,6 +15,14 @@
 //! the refresh (the error of holding it is that of the held far field), and a pair that comes
 //! within range between refreshes is corrected from the next one.
 //!
+//! **Softened contacts.** While the films touch, the conductor force keeps the value of the
+//! film gap over the whole overlap, like DMT's pull-off, so in a softened contact it would do
+//! (E*/E*_sim)^(2/5)-fold its work over the larger overlap. For touching pairs (and a particle
+//! touching the plate) the conductor force's excess over the point-charge force is scaled by
+//! the pair's cohesion factor ([`crate::contact::PairCoeffs::cohesion_factor`], the cohesion
+//! scaling's (E*_sim/E*)^(2/5); 1 at the physical modulus or with the scaling off); beyond
+//! contact it is the physical force. The point-charge part, long-ranged, is never scaled.
+//!
 //! **At the image plane**: a charged particle touching the plane (eq 10's regime) is a core
 //! across its film from a conductor; eq 10's image term α q²/(16π ε0 r²) is replaced by the
 //! sphere–plane attraction q² |∂C/∂s|/(2 C²) of the core at the film's equivalent gap t/ε_r
@@ -38,6 +46,8 @@ pub(super) struct PlateContact {
     pub(super) normal: Vec3,
     pub(super) contact_gap: f64,
     pub(super) alpha: f64,
+    /// The plate wall's material (its pair's cohesion factor scales the touching attraction).
+    pub(super) material: Option<u16>,
 }
 use serde::{Deserialize, Serialize};
 
@@ -215,7 +225,10 @@ pub(super) fn add_near_forces(
             }
             // eq 10's image term q²/(16π ε0 r²) out, the core's attraction across its film in
             let image = pl.alpha * COULOMB_K * q * q / (4.0 * r * r);
-            let f = scale(pl.normal, image - a * q * q);
+            let k = pl
+                .material
+                .map_or(1.0, |m| env.coeffs(s.material[i], m).cohesion_factor);
+            let f = scale(pl.normal, k * (image - a * q * q));
             for k in 0..3 {
                 s.force[i][k] += f[k];
             }
@@ -236,8 +249,14 @@ pub(super) fn add_near_forces(
         }
         let f_cond = force_at_fixed_charge(&p.c, &p.dc, [qi, qj]);
         let f_point = COULOMB_K * qi * qj / (dist * dist);
+        // touching films: the excess scaled like DMT's pull-off for a softened contact
+        let k = if dist <= s.radius[i] + s.radius[j] {
+            env.coeffs(s.material[i], s.material[j]).cohesion_factor
+        } else {
+            1.0
+        };
         // repulsive positive along i → j: j is pushed along +d, i along −d
-        let f = scale(d, (f_cond - f_point) / dist);
+        let f = scale(d, k * (f_cond - f_point) / dist);
         for a in 0..3 {
             s.force[j][a] += f[a];
             s.force[i][a] -= f[a];

@@ -381,11 +381,17 @@ impl World {
     /// The electrostatic forces of the present state, N per sphere: the field stage alone
     /// (point charges, images, eq 10, and with `[field.conductors]` the near field of the cores
     /// and their induced dipoles), evaluated on a copy of the world so that the run's held field
-    /// and caches are untouched. None without a field stage.
+    /// and caches are untouched. None without a field stage. The forces are the physical ones:
+    /// the attraction of touching cores is not scaled by the cohesion scaling
+    /// ([`crate::contact::PairCoeffs::cohesion_factor`]) as the run's own step scales it.
     pub fn field_forces(&self) -> Option<Vec<Vec3>> {
         let mut w = self.clone();
         for f in w.spheres.force.iter_mut() {
             *f = [0.0; 3];
+        }
+        // the physical forces: touching conductors unscaled by the cohesion scaling
+        for c in w.coeffs.iter_mut() {
+            c.cohesion_factor = 1.0;
         }
         let f = w.field.as_mut()?;
         f.apply(&env!(w), &mut w.spheres);

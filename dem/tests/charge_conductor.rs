@@ -426,7 +426,10 @@ fn the_field_stage_gives_the_two_conductor_force_between_near_cores() {
                 // touching films at 193 MPa: the excess over the point charges is scaled like
                 // DMT's pull-off, (E*_sim/E*)^(2/5); apart, the physical force
                 let scaled = if gap < 0.0 {
-                    assert!((k - (193e6_f64 / E).powf(0.4)).abs() < 0.02 * k, "factor {k}");
+                    assert!(
+                        (k - (193e6_f64 / E).powf(0.4)).abs() < 0.02 * k,
+                        "factor {k}"
+                    );
                     point + k * (want - point)
                 } else {
                     want

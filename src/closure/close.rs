@@ -169,6 +169,10 @@ pub struct LoopReport {
     /// degrees of freedom of the pooled seed scatter s_sim in σ (0 with one seed).
     #[serde(default)]
     pub seed_scatter_dof: usize,
+    /// The emulator the loop searched on, and its check against the base simulator at the
+    /// fitted point (loops on the emulator only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emulator: Option<super::emulated::EmulatorReport>,
 }
 
 /// Truth behind synthetic data, and whether the loop found it.
@@ -184,15 +188,15 @@ type Mean = (Vec<f64>, Vec<f64>);
 
 /// Pooled within-configuration variance of each observable over the seeds.
 #[derive(Clone, Debug)]
-struct Scatter {
+pub(crate) struct Scatter {
     /// Σ (n − 1) sd² per observable.
-    ss: Vec<f64>,
+    pub ss: Vec<f64>,
     /// Σ (n − 1).
-    dof: usize,
+    pub dof: usize,
 }
 
 impl Scatter {
-    fn new(n_obs: usize) -> Self {
+    pub(crate) fn new(n_obs: usize) -> Self {
         Scatter {
             ss: vec![0.0; n_obs],
             dof: 0,
@@ -200,7 +204,7 @@ impl Scatter {
     }
 
     /// Adds the seed sd of one configuration run on `n` seeds.
-    fn add(&mut self, sd: &[f64], n: usize) {
+    pub(crate) fn add(&mut self, sd: &[f64], n: usize) {
         if n < 2 {
             return;
         }
@@ -211,7 +215,7 @@ impl Scatter {
     }
 
     /// Pooled sd of one run per observable (0 without degrees of freedom).
-    fn sd(&self) -> Vec<f64> {
+    pub(crate) fn sd(&self) -> Vec<f64> {
         self.ss
             .iter()
             .map(|&a| {
@@ -225,7 +229,7 @@ impl Scatter {
     }
 
     /// σ_j = √(σ_meas,j² + s_sim,j²/n) for targets `t` and `n` seeds per configuration.
-    fn sigma(&self, t: &[&MeasuredValue], n: usize) -> Vec<f64> {
+    pub(crate) fn sigma(&self, t: &[&MeasuredValue], n: usize) -> Vec<f64> {
         t.iter()
             .zip(self.sd())
             .map(|(t, s)| (t.uncertainty * t.uncertainty + s * s / n as f64).sqrt())
@@ -300,15 +304,25 @@ pub fn chi2_noise(m: &[f64], sigma: &[f64], y: &[f64], s: &[f64], seeds: usize) 
         .sum()
 }
 
-/// Runs the loop from `declared` against `targets`.
-pub fn close_loop(
-    sim: &dyn Simulator,
-    exec: &dyn Executor,
+/// The measured values a loop holds its simulator against.
+pub(crate) struct Targets<'a> {
+    /// measured values of observables the simulator produces.
+    pub used: Vec<&'a MeasuredValue>,
+    /// measured values the simulator does not produce (not used).
+    pub not_simulated: Vec<Observable>,
+    pub obs: Vec<Observable>,
+    /// measured values, SI.
+    pub m: Vec<f64>,
+}
+
+/// Checks the options and selects the measured values the simulator produces.
+pub(crate) fn select_targets<'a>(
+    simulated: &[Observable],
+    sim_name: &str,
     declared: &ModelConfig,
-    targets: &[MeasuredValue],
-    max_avalanche_angle: Option<&AngleBound>,
+    targets: &'a [MeasuredValue],
     opts: &LoopOptions,
-) -> Result<LoopReport, String> {
+) -> Result<Targets<'a>, String> {
     if opts.seeds == 0 || opts.points < 3 {
         return Err("the loop needs at least 1 seed and 3 grid points per candidate".into());
     }
@@ -319,7 +333,6 @@ pub fn close_loop(
             ));
         }
     }
-    let simulated = sim.observables();
     let used: Vec<&MeasuredValue> = targets
         .iter()
         .filter(|t| simulated.contains(&t.observable))
@@ -331,13 +344,52 @@ pub fn close_loop(
         .collect();
     if used.is_empty() {
         return Err(format!(
-            "no measured observable of powder {} is produced by the simulator ({})",
+            "no measured observable of powder {} is produced by the simulator ({sim_name})",
             declared.powder.name,
-            sim.name()
         ));
     }
     let obs: Vec<Observable> = used.iter().map(|t| t.observable).collect();
     let m: Vec<f64> = used.iter().map(|t| t.value).collect();
+    Ok(Targets {
+        used,
+        not_simulated,
+        obs,
+        m,
+    })
+}
+
+/// The candidates of `opts` with their admissible ranges and search domains.
+pub(crate) fn candidate_domains(
+    opts: &LoopOptions,
+    powder: &super::model::PowderModel,
+    max_avalanche_angle: Option<&AngleBound>,
+) -> Vec<(Effect, AdmissibleRange, (f64, f64))> {
+    opts.candidates
+        .iter()
+        .map(|&e| {
+            let adm = e.admissible(powder, max_avalanche_angle);
+            let dom = opts
+                .search
+                .iter()
+                .find(|(x, _)| *x == e)
+                .map(|(_, d)| *d)
+                .unwrap_or_else(|| e.search_domain(&adm));
+            (e, adm, dom)
+        })
+        .collect()
+}
+
+/// Runs the loop from `declared` against `targets`.
+pub fn close_loop(
+    sim: &dyn Simulator,
+    exec: &dyn Executor,
+    declared: &ModelConfig,
+    targets: &[MeasuredValue],
+    max_avalanche_angle: Option<&AngleBound>,
+    opts: &LoopOptions,
+) -> Result<LoopReport, String> {
+    let tg = select_targets(&sim.observables(), sim.name(), declared, targets, opts)?;
+    let (used, obs, m) = (&tg.used, &tg.obs, &tg.m);
     let seeds: Vec<u64> = (0..opts.seeds as u64)
         .map(|k| opts.seed.wrapping_add(k))
         .collect();
@@ -356,20 +408,7 @@ pub fn close_loop(
 
     // 2. coarse response of every candidate, all runs in one batch
     let powder = &declared.powder;
-    let cands: Vec<(Effect, AdmissibleRange, (f64, f64))> = opts
-        .candidates
-        .iter()
-        .map(|&e| {
-            let adm = e.admissible(powder, max_avalanche_angle);
-            let dom = opts
-                .search
-                .iter()
-                .find(|(x, _)| *x == e)
-                .map(|(_, d)| *d)
-                .unwrap_or_else(|| e.search_domain(&adm));
-            (e, adm, dom)
-        })
-        .collect();
+    let cands = candidate_domains(opts, powder, max_avalanche_angle);
     let grid = |lo: f64, hi: f64, k: usize, p: i32| -> Vec<f64> {
         (0..k)
             .map(|i| lo + (hi - lo) * (i as f64 / (k - 1) as f64).powi(p))
@@ -471,15 +510,65 @@ pub fn close_loop(
     for ((((e, adm, dom), s), unav), failed) in
         cands.iter().zip(samples).zip(unavailable).zip(failures)
     {
-        if let Some(why) = unav {
-            rows.push(CandidateRow {
-                effect: *e,
+        let fit = match unav {
+            Some(why) => Err(why),
+            None => Ok(fit_strength(&Response::new(s), m, &sigma)),
+        };
+        rows.push(candidate_row(
+            *e, adm, *dom, powder, fit, &failed, crit, ic_0, n,
+        ));
+    }
+
+    let c = Concluding {
+        sim_name: sim.name().into(),
+        declared,
+        targets: &tg,
+        sigma,
+        s_sim,
+        y0,
+        chi2_0,
+        crit,
+        ic_0,
+        rows,
+        runs,
+        seeds: seeds.len(),
+        seed_scatter_dof: scatter.dof,
+        opts,
+    };
+    conclude(c, &mut |cfg: &ModelConfig| {
+        run_means(sim, exec, std::slice::from_ref(cfg), &seeds, obs)
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| Err("no result".into()))
+            .map(|y| y.0)
+    })
+}
+
+/// One candidate's row from its strength fit (or why the simulator could not run it): the
+/// admissibility check, pinning at a search limit, failed strengths.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn candidate_row(
+    e: Effect,
+    adm: &AdmissibleRange,
+    dom: (f64, f64),
+    powder: &super::model::PowderModel,
+    fit: Result<StrengthFit, String>,
+    failed: &[(f64, String)],
+    crit: Criterion,
+    ic_0: f64,
+    n: usize,
+) -> CandidateRow {
+    let fit = match fit {
+        Ok(f) => f,
+        Err(why) => {
+            return CandidateRow {
+                effect: e,
                 meaning: e.meaning().into(),
                 strength_name: e.strength_name().into(),
                 strength_unit: e.strength_unit().into(),
                 declared_strength: e.declared_strength(powder),
                 admissible: adm.clone(),
-                search_domain: *dom,
+                search_domain: dom,
                 fitted: f64::NAN,
                 sigma: f64::NAN,
                 ci68: (f64::NAN, f64::NAN),
@@ -489,67 +578,112 @@ pub fn close_loop(
                 delta_ic: f64::NAN,
                 status: Status::Unavailable,
                 reason: format!("the simulator cannot run it: {why}"),
-            });
-            continue;
+            }
         }
-        let resp = Response::new(s);
-        let fit: StrengthFit = fit_strength(&resp, &m, &sigma);
-        let a = crit.value(fit.chi2, 1, n);
-        let mut reason = String::new();
-        let mut status = Status::NotChosen;
-        if let Err(why) = adm.check(fit.strength) {
-            status = Status::Rejected;
-            reason = if fit.pinned_high || fit.pinned_low {
-                format!("{why} (the fit is pinned at the search limit {:.4e}: the data ask for even more)", fit.strength)
-            } else {
-                why
-            };
-        } else if fit.pinned_high && dom.1 < adm.hi {
-            status = Status::Rejected;
-            reason = format!(
-                "the fit is pinned at the search limit {:.4e} with chi2 still falling: the data ask for more than the physics can give below the admissible maximum ({})",
-                fit.strength, adm.hi_reason
-            );
-        } else if fit.pinned_low && dom.0 > adm.lo {
-            status = Status::Rejected;
-            reason = format!(
-                "the fit is pinned at the lower search limit {:.4e} with chi2 still falling",
+    };
+    let a = crit.value(fit.chi2, 1, n);
+    let mut reason = String::new();
+    let mut status = Status::NotChosen;
+    if let Err(why) = adm.check(fit.strength) {
+        status = Status::Rejected;
+        reason = if fit.pinned_high || fit.pinned_low {
+            format!(
+                "{why} (the fit is pinned at the search limit {:.4e}: the data ask for even more)",
                 fit.strength
-            );
-        }
-        if !failed.is_empty() {
-            let list: Vec<String> = failed.iter().map(|(x, _)| format!("{x:.4e}")).collect();
-            let note = format!(
-                "the simulator failed at {} ({}): fitted on the other runs",
-                list.join(", "),
-                failed[0].1
-            );
-            reason = if reason.is_empty() {
-                note
-            } else {
-                format!("{reason}; {note}")
-            };
-        }
-        rows.push(CandidateRow {
-            effect: *e,
-            meaning: e.meaning().into(),
-            strength_name: e.strength_name().into(),
-            strength_unit: e.strength_unit().into(),
-            declared_strength: e.declared_strength(powder),
-            admissible: adm.clone(),
-            search_domain: *dom,
-            fitted: fit.strength,
-            sigma: fit.sigma(),
-            ci68: fit.ci68,
-            ci95: fit.ci95,
-            chi2: fit.chi2,
-            ic: a,
-            delta_ic: ic_0 - a,
-            status,
-            reason,
-        });
+            )
+        } else {
+            why
+        };
+    } else if fit.pinned_high && dom.1 < adm.hi {
+        status = Status::Rejected;
+        reason = format!(
+            "the fit is pinned at the search limit {:.4e} with chi2 still falling: the data ask for more than the physics can give below the admissible maximum ({})",
+            fit.strength, adm.hi_reason
+        );
+    } else if fit.pinned_low && dom.0 > adm.lo {
+        status = Status::Rejected;
+        reason = format!(
+            "the fit is pinned at the lower search limit {:.4e} with chi2 still falling",
+            fit.strength
+        );
     }
+    if !failed.is_empty() {
+        let list: Vec<String> = failed.iter().map(|(x, _)| format!("{x:.4e}")).collect();
+        let note = format!(
+            "the simulator failed at {} ({}): fitted on the other runs",
+            list.join(", "),
+            failed[0].1
+        );
+        reason = if reason.is_empty() {
+            note
+        } else {
+            format!("{reason}; {note}")
+        };
+    }
+    CandidateRow {
+        effect: e,
+        meaning: e.meaning().into(),
+        strength_name: e.strength_name().into(),
+        strength_unit: e.strength_unit().into(),
+        declared_strength: e.declared_strength(powder),
+        admissible: adm.clone(),
+        search_domain: dom,
+        fitted: fit.strength,
+        sigma: fit.sigma(),
+        ci68: fit.ci68,
+        ci95: fit.ci95,
+        chi2: fit.chi2,
+        ic: a,
+        delta_ic: ic_0 - a,
+        status,
+        reason,
+    }
+}
 
+/// What the loop has found before the choice: everything [`conclude`] needs.
+pub(crate) struct Concluding<'a> {
+    pub sim_name: String,
+    pub declared: &'a ModelConfig,
+    pub targets: &'a Targets<'a>,
+    pub sigma: Vec<f64>,
+    pub s_sim: Vec<f64>,
+    pub y0: Vec<f64>,
+    pub chi2_0: f64,
+    pub crit: Criterion,
+    pub ic_0: f64,
+    pub rows: Vec<CandidateRow>,
+    pub runs: usize,
+    /// seeds of the declared model and of the confirming rerun.
+    pub seeds: usize,
+    pub seed_scatter_dof: usize,
+    pub opts: &'a LoopOptions,
+}
+
+/// Steps 5–6: the choice by the criterion, the confirming rerun (`rerun` gives the mean of
+/// the observables over `seeds` runs of a configuration) and the report.
+pub(crate) fn conclude(
+    c: Concluding<'_>,
+    rerun: &mut dyn FnMut(&ModelConfig) -> Result<Vec<f64>, String>,
+) -> Result<LoopReport, String> {
+    let Concluding {
+        sim_name,
+        declared,
+        targets: tg,
+        sigma,
+        s_sim,
+        y0,
+        chi2_0,
+        crit,
+        ic_0,
+        mut rows,
+        mut runs,
+        seeds,
+        seed_scatter_dof,
+        opts,
+    } = c;
+    let (used, m) = (&tg.used, &tg.m);
+    let n = m.len();
+    let powder = &declared.powder;
     // 5. choice by AICc
     let best = rows
         .iter()
@@ -615,17 +749,13 @@ pub fn close_loop(
     let (y1, chi2_1, ic_1) = match chosen {
         Some(i) => {
             let cfg = declared.with(rows[i].effect, rows[i].fitted);
-            let y1 = run_means(sim, exec, std::slice::from_ref(&cfg), &seeds, &obs)
-                .into_iter()
-                .next()
-                .unwrap_or_else(|| Err("no result".into()))
-                .map_err(|e| format!("the rerun with {} could not be run: {e}", rows[i].effect))?
-                .0;
-            runs += seeds.len();
+            let y1 = rerun(&cfg)
+                .map_err(|e| format!("the rerun with {} could not be run: {e}", rows[i].effect))?;
+            runs += seeds;
             let c = chi2(&m, &sigma, &y1);
             let margin = 2.0
-                * (chi2_noise(&m, &sigma, &y0, &s_sim, seeds.len())
-                    + chi2_noise(&m, &sigma, &y1, &s_sim, seeds.len()))
+                * (chi2_noise(m, &sigma, &y0, &s_sim, seeds)
+                    + chi2_noise(m, &sigma, &y1, &s_sim, seeds))
                 .sqrt();
             rerun_chi2 = Some(c);
             rerun_margin = Some(margin);
@@ -760,7 +890,7 @@ pub fn close_loop(
 
     let chosen_effect = chosen.map(|i| rows[i].effect);
     Ok(LoopReport {
-        simulator: sim.name().into(),
+        simulator: sim_name,
         powder: powder.name.clone(),
         seed: opts.seed,
         seeds: opts.seeds,
@@ -769,7 +899,7 @@ pub fn close_loop(
         criterion_note: crit.why(n),
         threshold_delta_ic: opts.threshold,
         observables,
-        not_simulated,
+        not_simulated: tg.not_simulated.clone(),
         candidates: rows,
         chosen: chosen_effect,
         ambiguous_with,
@@ -785,7 +915,8 @@ pub fn close_loop(
         verdict,
         assumptions: powder.assumptions.clone(),
         synthetic: None,
-        seed_scatter_dof: scatter.dof,
+        seed_scatter_dof,
+        emulator: None,
     })
 }
 

@@ -95,12 +95,18 @@ impl StrengthFit {
 
 /// Fits the strength of a response to measured values.
 pub fn fit_strength(resp: &Response, m: &[f64], sigma: &[f64]) -> StrengthFit {
-    let (lo, hi) = (resp.lo(), resp.hi());
+    fit_profile(resp.lo(), resp.hi(), &|s| chi2(m, sigma, &resp.at(s)))
+}
+
+/// Minimises a χ²-like profile `f` over the strengths lo..hi: a dense scan (4001 points), a
+/// golden-section search in the cells around the best point, and the intervals
+/// f ≤ f_min + 1 and f ≤ f_min + 3.84.
+pub fn fit_profile(lo: f64, hi: f64, f: &dyn Fn(f64) -> f64) -> StrengthFit {
     let n = 4000;
     let grid: Vec<f64> = (0..=n)
         .map(|i| lo + (hi - lo) * i as f64 / n as f64)
         .collect();
-    let c: Vec<f64> = grid.iter().map(|&s| chi2(m, sigma, &resp.at(s))).collect();
+    let c: Vec<f64> = grid.iter().map(|&s| f(s)).collect();
     let mut best = 0;
     for i in 1..c.len() {
         if c[i] < c[best] {
@@ -109,7 +115,6 @@ pub fn fit_strength(resp: &Response, m: &[f64], sigma: &[f64]) -> StrengthFit {
     }
     // golden-section refinement inside the neighbouring cells
     let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(n)]);
-    let f = |s: f64| chi2(m, sigma, &resp.at(s));
     let gr = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (b - gr * (b - a), a + gr * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));

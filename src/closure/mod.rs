@@ -10,6 +10,9 @@
 //! * [`simulator`]: the [`Simulator`] trait the loop drives, and batch [`Executor`]s;
 //! * [`surrogate`]: a closed-form stand-in simulator (fast; the tests use it);
 //! * [`spread_sim`]: the DEM spreading simulator behind the same trait;
+//! * [`emulator`]: a Gaussian-process emulator of a simulator and its space-filling design;
+//! * [`emulated`]: the loop searched on an emulator trained on a base simulator, confirmed
+//!   by base runs (`--simulator emulator`);
 //! * [`fit`]: response interpolation, strength fit, profile intervals, AICc;
 //! * [`close`]: the loop itself ([`close_loop`]);
 //! * [`synthetic`]: data with a hidden effect, the loop's test;
@@ -22,6 +25,8 @@
 
 pub mod close;
 pub mod effect;
+pub mod emulated;
+pub mod emulator;
 pub mod fit;
 pub mod measured;
 pub mod model;

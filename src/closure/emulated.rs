@@ -1,0 +1,930 @@
+//! The closed loop searched on a Gaussian-process emulator of a base simulator (the DEM
+//! spreading run, or the surrogate), and confirmed by fresh base runs.
+//!
+//! 1. The declared model runs on the base simulator (n seeds: the loop's seeds).
+//! 2. Training: per candidate, a Latin-hypercube maximin design of K strengths over its search
+//!    domain ([`super::emulator::latin_hypercube_maximin`]), r seeds per strength, every
+//!    strength its own seeds; all runs of all candidates go to the [`Executor`] in one batch
+//!    (threads or MPI ranks). The declared runs are the training point at the declared strength
+//!    (where it lies in the domain).
+//! 3. The seed scatter s_j of one run is pooled over the declared model and every design point
+//!    (as in [`super::close`]); σ_j² = σ_meas,j² + s_j²/n.
+//! 4. Per candidate and observable one [`Gp`] of the strength normalised to [0, 1] over the
+//!    search domain, trained on the means of the design points, noise ≥ s_j².
+//! 5. Strength fit on the emulator: the predictive variance v_j(s) of the mean response is added
+//!    to the observable's variance, D(s) = Σ_j (m_j − μ_j(s))²/(σ_j² + v_j(s)) + ln(1 + v_j(s)/σ_j²)
+//!    (−2 ln L of a Gaussian relative to the declared model's σ: the log term keeps the fit
+//!    from preferring strengths where the emulator is unsure; D = χ² where v = 0). D is the
+//!    candidate's χ² in the report; its profile gives the intervals.
+//! 6. Admissibility, choice by the information criterion and the confirming rerun are those of
+//!    the direct loop; the rerun runs the base simulator at the fitted strength on n fresh seeds,
+//!    and the report compares emulator and base there, observable by observable.
+//!
+//! `--emulator DIR` keeps the training runs (`training.json`) and the fitted hyperparameters
+//! (`emulator.json`); a later loop reuses every stored run of its plan and the hyperparameters
+//! when the training data are the same to the last bit. Values carry their unit in their key
+//! and their exact bit pattern.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+use super::close::{
+    candidate_domains, candidate_row, conclude, select_targets, Concluding, LoopOptions,
+    LoopReport, Scatter,
+};
+use super::effect::{AngleBound, Effect};
+use super::emulator::{latin_hypercube_maximin, FitOptions, Gp, Hyper, Kernel, TrainingData};
+use super::fit::{chi2, fit_profile, Criterion};
+use super::measured::MeasuredValue;
+use super::model::{ModelConfig, PowderModel};
+use super::observable::{Observable, Observables};
+use super::rng::fnv1a64;
+use super::simulator::{Executor, RunRequest, Simulator};
+use crate::sweep::store::{display_key, unit_suffix, write_atomic};
+
+/// Offset of the training seeds from the loop's base seed.
+pub const TRAINING_SEED_OFFSET: u64 = 2_000_003;
+/// Offset of the confirming rerun's seeds from the loop's base seed.
+pub const CONFIRMATION_SEED_OFFSET: u64 = 3_000_017;
+/// Latin hypercubes drawn per design (the most space-filling one is kept).
+const DESIGN_TRIES: usize = 200;
+
+/// Options of the emulator.
+#[derive(Clone, Debug)]
+pub struct EmulatorOptions {
+    /// design strengths per candidate.
+    pub points: usize,
+    /// seeds per design strength.
+    pub seeds_per_point: usize,
+    pub kernel: Kernel,
+    /// random starts of the hyperparameter fit (besides the fixed start).
+    pub starts: usize,
+    /// folder of the stored training runs and hyperparameters.
+    pub dir: Option<PathBuf>,
+}
+
+impl Default for EmulatorOptions {
+    fn default() -> Self {
+        EmulatorOptions {
+            points: 10,
+            seeds_per_point: 2,
+            kernel: Kernel::Matern52,
+            starts: 8,
+            dir: None,
+        }
+    }
+}
+
+/// One Gaussian process of the report (display units of the observable).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct GpSummary {
+    pub observable: Observable,
+    pub unit: String,
+    /// length scale in units of the search domain's width.
+    pub length_scale_normalised: f64,
+    pub signal_sd: f64,
+    /// fitted noise sd of one run (≥ the seed scatter).
+    pub noise_sd: f64,
+    pub seed_scatter_sd: f64,
+    pub log_marginal_likelihood: f64,
+}
+
+/// The emulator of one candidate.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EmulatorCandidate {
+    pub effect: Effect,
+    pub strength_unit: String,
+    /// design strengths the base simulator ran (SI), the declared strength included.
+    pub training_strengths: Vec<f64>,
+    pub gps: Vec<GpSummary>,
+}
+
+/// Emulator against base at one observable of the confirmation point (display units).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CheckRow {
+    pub observable: Observable,
+    pub unit: String,
+    pub emulator_mean: f64,
+    /// predictive sd of the emulator's mean.
+    pub emulator_sd: f64,
+    /// mean of the fresh base runs.
+    pub base_mean: f64,
+    /// sd of that mean over its seeds (sd of one run / √n).
+    pub base_sd_of_mean: f64,
+    /// (base − emulator)/√(emulator sd² + base sd of mean²).
+    pub z: f64,
+}
+
+/// The confirmation point: the chosen effect at its fitted strength.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EmulatorCheck {
+    pub effect: Effect,
+    pub strength: f64,
+    pub strength_unit: String,
+    pub seeds: Vec<u64>,
+    pub observables: Vec<CheckRow>,
+    /// χ² against the measured values on the emulator (with its variance) and on the base runs.
+    pub chi2_emulator: f64,
+    pub chi2_base: f64,
+}
+
+/// What the loop on the emulator reports besides the loop's own report.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EmulatorReport {
+    pub base_simulator: String,
+    pub kernel: Kernel,
+    pub design: String,
+    pub points_per_candidate: usize,
+    pub seeds_per_point: usize,
+    /// base runs of the plan: declared model, training design, confirmation.
+    pub declared_runs: usize,
+    pub training_runs: usize,
+    pub confirmation_runs: usize,
+    /// of the declared and training runs, those read from the emulator folder.
+    pub runs_reused: usize,
+    pub runs_computed: usize,
+    pub hyperparameters_reused: bool,
+    pub dir: Option<String>,
+    pub candidates: Vec<EmulatorCandidate>,
+    /// emulator against base at the fitted point of the chosen effect (none chosen: none).
+    pub check: Option<EmulatorCheck>,
+}
+
+/// A planned base run: the declared model (`effect` none) or a candidate at a strength.
+#[derive(Clone, Debug, PartialEq)]
+struct Planned {
+    effect: Option<Effect>,
+    strength: f64,
+    seed: u64,
+}
+
+impl Planned {
+    fn key(&self) -> (String, u64, u64) {
+        (
+            self.effect.map(|e| e.key()).unwrap_or("none").to_string(),
+            self.strength.to_bits(),
+            self.seed,
+        )
+    }
+
+    fn config(&self, declared: &ModelConfig) -> ModelConfig {
+        match self.effect {
+            Some(e) => declared.with(e, self.strength),
+            None => declared.clone(),
+        }
+    }
+}
+
+fn hex(v: f64) -> String {
+    format!("{:016x}", v.to_bits())
+}
+
+/// Exact value from a hex bit pattern at `place`.
+fn unhex(v: &Value, place: &str) -> Result<f64, String> {
+    let s = v
+        .as_str()
+        .ok_or_else(|| format!("{place}: expected a hex bit pattern"))?;
+    u64::from_str_radix(s, 16)
+        .map(f64::from_bits)
+        .map_err(|_| format!("{place}: \"{s}\" is not a hex bit pattern"))
+}
+
+fn field<'a>(o: &'a Value, key: &str, place: &str) -> Result<&'a Value, String> {
+    o.get(key)
+        .ok_or_else(|| format!("{place}: missing key \"{key}\""))
+}
+
+fn strength_key(e: Effect) -> String {
+    format!("strength_{}", unit_suffix(e.strength_unit()))
+}
+
+/// The stored training runs: (effect key, strength bits, seed) → observables.
+type Stored = BTreeMap<(String, u64, u64), Observables>;
+
+const TRAINING_FORMAT: &str = "tribospread emulator training runs 1";
+const EMULATOR_FORMAT: &str = "tribospread emulator hyperparameters 1";
+
+/// Reads `dir/training.json` (absent: nothing stored). The base simulator and the declared
+/// model must be those of this loop.
+fn load_training(dir: &Path, base: &str, powder: &PowderModel) -> Result<Stored, String> {
+    let path = dir.join("training.json");
+    let mut out = Stored::new();
+    if !path.exists() {
+        return Ok(out);
+    }
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let v: Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
+    let fmt = field(&v, "format", &name)?.as_str().unwrap_or("");
+    if fmt != TRAINING_FORMAT {
+        return Err(format!(
+            "{name}: format \"{fmt}\" is not \"{TRAINING_FORMAT}\""
+        ));
+    }
+    let b = field(&v, "base_simulator", &name)?.as_str().unwrap_or("");
+    if b != base {
+        return Err(format!(
+            "{name}: the runs are of the base simulator \"{b}\", not \"{base}\" (use another --emulator folder)"
+        ));
+    }
+    let stored_powder: PowderModel =
+        serde_json::from_value(field(&v, "declared_model", &name)?.clone())
+            .map_err(|e| format!("{name}: declared_model: {e}"))?;
+    if &stored_powder != powder {
+        return Err(format!(
+            "{name}: the runs are of another declared model (powder \"{}\"; use another --emulator folder)",
+            stored_powder.name
+        ));
+    }
+    let runs = field(&v, "runs", &name)?
+        .as_array()
+        .ok_or_else(|| format!("{name}: runs: expected a list"))?;
+    for (i, r) in runs.iter().enumerate() {
+        let place = format!("{name}: runs[{i}]");
+        let ek = field(r, "effect", &place)?
+            .as_str()
+            .ok_or_else(|| format!("{place}.effect: expected a string"))?;
+        let strength = if ek == "none" {
+            0.0
+        } else {
+            let e = Effect::from_key(ek)
+                .ok_or_else(|| format!("{place}.effect: unknown effect \"{ek}\""))?;
+            let _ = field(r, &strength_key(e), &place)?;
+            unhex(
+                field(r, "strength_bits", &place)?,
+                &format!("{place}.strength_bits"),
+            )?
+        };
+        let seed = field(r, "seed", &place)?
+            .as_u64()
+            .ok_or_else(|| format!("{place}.seed: expected an unsigned integer"))?;
+        let bits = field(r, "si_bits", &place)?
+            .as_object()
+            .ok_or_else(|| format!("{place}.si_bits: expected an object"))?;
+        let mut obs = Observables::new();
+        for (k, hv) in bits {
+            let o = Observable::from_key(k)
+                .ok_or_else(|| format!("{place}.si_bits: unknown observable \"{k}\""))?;
+            let x = unhex(hv, &format!("{place}.si_bits.{k}"))?;
+            if !x.is_finite() {
+                return Err(format!("{place}.si_bits.{k}: not a finite value"));
+            }
+            obs.set(o, x);
+        }
+        out.insert((ek.to_string(), strength.to_bits(), seed), obs);
+    }
+    Ok(out)
+}
+
+fn save_training(
+    dir: &Path,
+    base: &str,
+    powder: &PowderModel,
+    runs: &[(Planned, Observables)],
+    extra: &Stored,
+) -> Result<(), String> {
+    let mut list = Vec::new();
+    let rec = |effect: &str, strength: Option<(Effect, f64)>, seed: u64, o: &Observables| {
+        let mut m = Map::new();
+        m.insert("effect".into(), json!(effect));
+        if let Some((e, s)) = strength {
+            m.insert(strength_key(e), json!(s));
+            m.insert("strength_bits".into(), json!(hex(s)));
+        }
+        m.insert("seed".into(), json!(seed));
+        let disp: Map<String, Value> =
+            o.0.iter()
+                .map(|(k, v)| (display_key(*k), json!(k.to_display(*v))))
+                .collect();
+        m.insert("observables".into(), Value::Object(disp));
+        let bits: Map<String, Value> =
+            o.0.iter()
+                .map(|(k, v)| (k.key().to_string(), json!(hex(*v))))
+                .collect();
+        m.insert("si_bits".into(), Value::Object(bits));
+        Value::Object(m)
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    for (p, o) in runs {
+        seen.insert(p.key());
+        let ek = p.effect.map(|e| e.key()).unwrap_or("none");
+        list.push(rec(ek, p.effect.map(|e| (e, p.strength)), p.seed, o));
+    }
+    for ((ek, sb, seed), o) in extra {
+        if seen.contains(&(ek.clone(), *sb, *seed)) {
+            continue;
+        }
+        let s = f64::from_bits(*sb);
+        list.push(rec(ek, Effect::from_key(ek).map(|e| (e, s)), *seed, o));
+    }
+    let v = json!({
+        "format": TRAINING_FORMAT,
+        "base_simulator": base,
+        "declared_model": powder,
+        "runs": list,
+    });
+    std::fs::create_dir_all(dir)
+        .map_err(|e| format!("{}: cannot create folder: {e}", dir.display()))?;
+    let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("training.json"), text.as_bytes())
+}
+
+/// Training data of one candidate: strengths (SI) and per observable the GP's data.
+struct CandidateTraining {
+    strengths: Vec<f64>,
+    data: Vec<TrainingData>,
+}
+
+/// Fingerprint of every GP's training data and the kernel (exact bits).
+fn fingerprint(kernel: Kernel, sets: &[(Effect, &[TrainingData])]) -> String {
+    let mut bytes: Vec<u8> = kernel.key().as_bytes().to_vec();
+    for (e, ds) in sets {
+        bytes.extend(e.key().as_bytes());
+        for d in ds.iter() {
+            for x in &d.x {
+                for v in x {
+                    bytes.extend(v.to_bits().to_le_bytes());
+                }
+            }
+            for v in d.y.iter().chain(&d.weights).chain([&d.noise_floor]) {
+                bytes.extend(v.to_bits().to_le_bytes());
+            }
+        }
+    }
+    format!("{:016x}", fnv1a64(&bytes))
+}
+
+/// Stored hyperparameters: effect key → observable key → hyperparameters.
+type StoredHyper = BTreeMap<(String, String), Hyper>;
+
+/// Reads `dir/emulator.json` (absent: none). Returns the fingerprint and the hyperparameters.
+fn load_hyper(dir: &Path) -> Result<Option<(String, String, StoredHyper)>, String> {
+    let path = dir.join("emulator.json");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let v: Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
+    let fmt = field(&v, "format", &name)?.as_str().unwrap_or("");
+    if fmt != EMULATOR_FORMAT {
+        return Err(format!(
+            "{name}: format \"{fmt}\" is not \"{EMULATOR_FORMAT}\""
+        ));
+    }
+    let fp = field(&v, "training_fingerprint", &name)?
+        .as_str()
+        .ok_or_else(|| format!("{name}: training_fingerprint: expected a string"))?
+        .to_string();
+    let kernel = field(&v, "kernel", &name)?.as_str().unwrap_or("");
+    if Kernel::from_key(kernel).is_none() {
+        return Err(format!(
+            "{name}: kernel: unknown kernel \"{kernel}\" (matern52, squared_exponential)"
+        ));
+    }
+    let mut out = StoredHyper::new();
+    let cands = field(&v, "candidates", &name)?
+        .as_array()
+        .ok_or_else(|| format!("{name}: candidates: expected a list"))?;
+    for (i, c) in cands.iter().enumerate() {
+        let place = format!("{name}: candidates[{i}]");
+        let ek = field(c, "effect", &place)?.as_str().unwrap_or("");
+        if Effect::from_key(ek).is_none() {
+            return Err(format!("{place}.effect: unknown effect \"{ek}\""));
+        }
+        let gps = field(c, "gps", &place)?
+            .as_array()
+            .ok_or_else(|| format!("{place}.gps: expected a list"))?;
+        for (j, g) in gps.iter().enumerate() {
+            let place = format!("{place}.gps[{j}]");
+            let ok = field(g, "observable", &place)?.as_str().unwrap_or("");
+            if Observable::from_key(ok).is_none() {
+                return Err(format!("{place}.observable: unknown observable \"{ok}\""));
+            }
+            let hb = field(g, "hyperparameter_bits", &place)?;
+            let hp = format!("{place}.hyperparameter_bits");
+            let ls = field(hb, "length_scales_normalised", &hp)?
+                .as_array()
+                .ok_or_else(|| format!("{hp}.length_scales_normalised: expected a list"))?
+                .iter()
+                .map(|x| unhex(x, &format!("{hp}.length_scales_normalised")))
+                .collect::<Result<Vec<f64>, String>>()?;
+            let h = Hyper {
+                length_scales: ls,
+                signal_var: unhex(field(hb, "signal_var_standardised", &hp)?, &hp)?,
+                noise_var: unhex(field(hb, "noise_var_standardised", &hp)?, &hp)?,
+            };
+            let good = |x: f64| x.is_finite() && x > 0.0;
+            if !(h.length_scales.iter().all(|&l| good(l))
+                && good(h.signal_var)
+                && good(h.noise_var))
+            {
+                return Err(format!("{hp}: hyperparameters must be finite and > 0"));
+            }
+            out.insert((ek.to_string(), ok.to_string()), h);
+        }
+    }
+    Ok(Some((fp, kernel.to_string(), out)))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn save_hyper(
+    dir: &Path,
+    base: &str,
+    kernel: Kernel,
+    fp: &str,
+    fit_seed: u64,
+    gps: &[(Effect, (f64, f64), Vec<(Observable, Gp)>)],
+) -> Result<(), String> {
+    let cands: Vec<Value> = gps
+        .iter()
+        .map(|(e, dom, list)| {
+            let u = unit_suffix(e.strength_unit());
+            let g: Vec<Value> = list
+                .iter()
+                .map(|(o, gp)| {
+                    let su = unit_suffix(o.display_unit());
+                    let mut m = Map::new();
+                    m.insert("observable".into(), json!(o.key()));
+                    m.insert(
+                        "length_scales_normalised".into(),
+                        json!(gp.hyper.length_scales),
+                    );
+                    m.insert(
+                        format!("length_scales_{u}"),
+                        json!(gp
+                            .hyper
+                            .length_scales
+                            .iter()
+                            .map(|l| l * (dom.1 - dom.0))
+                            .collect::<Vec<f64>>()),
+                    );
+                    m.insert(format!("signal_sd_{su}"), json!(o.to_display(gp.signal_sd())));
+                    m.insert(format!("noise_sd_{su}"), json!(o.to_display(gp.noise_sd())));
+                    m.insert(
+                        format!("seed_scatter_sd_{su}"),
+                        json!(o.to_display(gp.data.noise_floor.sqrt())),
+                    );
+                    m.insert(format!("training_mean_{su}"), json!(o.to_display(gp.mean)));
+                    m.insert(
+                        "log_marginal_likelihood".into(),
+                        json!(gp.log_marginal_likelihood),
+                    );
+                    m.insert(
+                        "hyperparameter_bits".into(),
+                        json!({
+                            "length_scales_normalised": gp.hyper.length_scales.iter().map(|l| hex(*l)).collect::<Vec<_>>(),
+                            "signal_var_standardised": hex(gp.hyper.signal_var),
+                            "noise_var_standardised": hex(gp.hyper.noise_var),
+                        }),
+                    );
+                    Value::Object(m)
+                })
+                .collect();
+            let mut m = Map::new();
+            m.insert("effect".into(), json!(e.key()));
+            m.insert(format!("search_lo_{u}"), json!(dom.0));
+            m.insert(format!("search_hi_{u}"), json!(dom.1));
+            m.insert("gps".into(), Value::Array(g));
+            Value::Object(m)
+        })
+        .collect();
+    let v = json!({
+        "format": EMULATOR_FORMAT,
+        "base_simulator": base,
+        "kernel": kernel.key(),
+        "fit_seed": fit_seed,
+        "training_fingerprint": fp,
+        "candidates": cands,
+    });
+    std::fs::create_dir_all(dir)
+        .map_err(|e| format!("{}: cannot create folder: {e}", dir.display()))?;
+    let text = serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("emulator.json"), text.as_bytes())
+}
+
+/// The fitted emulator of every candidate, for predictions outside the loop (tests, tools).
+pub struct Emulators {
+    /// per candidate: its search domain and one GP per observable (in `obs` order).
+    pub candidates: Vec<(Effect, (f64, f64), Vec<(Observable, Gp)>)>,
+}
+
+impl Emulators {
+    /// Predictive mean and variance (SI) of every observable of `effect` at `strength`.
+    pub fn predict(&self, effect: Effect, strength: f64) -> Option<Vec<(f64, f64)>> {
+        let (_, dom, gps) = self.candidates.iter().find(|c| c.0 == effect)?;
+        let x = [((strength - dom.0) / (dom.1 - dom.0)).clamp(0.0, 1.0)];
+        Some(gps.iter().map(|(_, g)| g.predict(&x)).collect())
+    }
+}
+
+/// Runs the loop on an emulator of `base` (see the module documentation). `progress` receives
+/// one line per stage.
+#[allow(clippy::too_many_arguments)]
+pub fn close_loop_emulated(
+    base: &dyn Simulator,
+    exec: &dyn Executor,
+    declared: &ModelConfig,
+    targets: &[MeasuredValue],
+    max_avalanche_angle: Option<&AngleBound>,
+    opts: &LoopOptions,
+    eo: &EmulatorOptions,
+    progress: &dyn Fn(&str),
+) -> Result<(LoopReport, Emulators), String> {
+    if eo.points < 3 {
+        return Err("the emulator needs at least 3 design points per candidate".into());
+    }
+    if eo.seeds_per_point == 0 {
+        return Err("the emulator needs at least 1 seed per design point".into());
+    }
+    let tg = select_targets(&base.observables(), base.name(), declared, targets, opts)?;
+    let (obs, m) = (&tg.obs, &tg.m);
+    let n = obs.len();
+    let powder = &declared.powder;
+    let cands = candidate_domains(opts, powder, max_avalanche_angle);
+    let n_seeds = opts.seeds;
+    let r = eo.seeds_per_point;
+
+    // the plan: declared runs, then every candidate's design, strength by strength
+    let mut plan: Vec<Planned> = (0..n_seeds as u64)
+        .map(|k| Planned {
+            effect: None,
+            strength: 0.0,
+            seed: opts.seed.wrapping_add(k),
+        })
+        .collect();
+    let mut designs: Vec<Vec<f64>> = Vec::new();
+    for (e, _, dom) in &cands {
+        let ei = Effect::ALL.iter().position(|x| x == e).unwrap_or(0) as u64;
+        let u = latin_hypercube_maximin(eo.points, 1, DESIGN_TRIES, opts.seed ^ (ei + 1));
+        let mut s: Vec<f64> = u.iter().map(|p| dom.0 + (dom.1 - dom.0) * p[0]).collect();
+        s.sort_by(f64::total_cmp);
+        for (i, &x) in s.iter().enumerate() {
+            for k in 0..r as u64 {
+                plan.push(Planned {
+                    effect: Some(*e),
+                    strength: x,
+                    seed: opts
+                        .seed
+                        .wrapping_add(TRAINING_SEED_OFFSET)
+                        .wrapping_add((ei * 100_000 + i as u64) * r as u64 + k),
+                });
+            }
+        }
+        designs.push(s);
+    }
+
+    // reuse stored runs, compute the rest in one batch
+    let stored = match &eo.dir {
+        Some(d) => load_training(d, base.name(), powder)?,
+        None => Stored::new(),
+    };
+    let mut results: Vec<Option<Result<Observables, String>>> = plan
+        .iter()
+        .map(|p| stored.get(&p.key()).cloned().map(Ok))
+        .collect();
+    let pending: Vec<usize> = (0..plan.len()).filter(|&i| results[i].is_none()).collect();
+    let reused = plan.len() - pending.len();
+    progress(&format!(
+        "emulator: {} base runs ({} declared, {} candidates x {} strengths x {} seeds), {} reused, {} to compute on {}",
+        plan.len(),
+        n_seeds,
+        cands.len(),
+        eo.points,
+        r,
+        reused,
+        pending.len(),
+        base.name()
+    ));
+    let requests: Vec<RunRequest> = pending
+        .iter()
+        .map(|&i| RunRequest {
+            config: plan[i].config(declared),
+            seed: plan[i].seed,
+        })
+        .collect();
+    for (&i, res) in pending.iter().zip(exec.run(base, &requests)) {
+        results[i] = Some(res);
+    }
+    let results: Vec<Result<Observables, String>> = results
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err("not run".into())))
+        .collect();
+    if let Some(d) = &eo.dir {
+        let ok: Vec<(Planned, Observables)> = plan
+            .iter()
+            .zip(&results)
+            .filter_map(|(p, r)| r.as_ref().ok().map(|o| (p.clone(), o.clone())))
+            .collect();
+        save_training(d, base.name(), powder, &ok, &stored)?;
+    }
+
+    // means and sds per configuration; the declared model must run
+    let mean_sd = |chunk: &[Result<Observables, String>]| -> Result<(Vec<f64>, Vec<f64>), String> {
+        let sets = chunk.iter().cloned().collect::<Result<Vec<_>, String>>()?;
+        let mean = Observables::mean(&sets);
+        let sd = Observables::sd(&sets);
+        let mut a = Vec::with_capacity(n);
+        let mut b = Vec::with_capacity(n);
+        for &o in obs {
+            a.push(
+                mean.get(o)
+                    .ok_or_else(|| format!("the simulator gave no {o}"))?,
+            );
+            b.push(sd.get(o).unwrap_or(0.0));
+        }
+        Ok((a, b))
+    };
+    let (y0, sd0) = mean_sd(&results[..n_seeds])
+        .map_err(|e| format!("the declared model could not be run: {e}"))?;
+    let mut scatter = Scatter::new(n);
+    scatter.add(&sd0, n_seeds);
+    let mut points: Vec<Vec<(f64, Vec<f64>, f64)>> = Vec::new();
+    let mut failures: Vec<Vec<(f64, String)>> = Vec::new();
+    let mut k = n_seeds;
+    for ((e, _, dom), s) in cands.iter().zip(&designs) {
+        let mut pts = Vec::new();
+        let mut fails = Vec::new();
+        let d0 = e.declared_strength(powder);
+        if d0 >= dom.0 && d0 <= dom.1 {
+            pts.push((d0, y0.clone(), n_seeds as f64));
+        }
+        for &x in s {
+            match mean_sd(&results[k..k + r]) {
+                Ok((y, sd)) => {
+                    scatter.add(&sd, r);
+                    pts.push((x, y, r as f64));
+                }
+                Err(err) => fails.push((x, err)),
+            }
+            k += r;
+        }
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        points.push(pts);
+        failures.push(fails);
+    }
+    let sigma = scatter.sigma(&tg.used, n_seeds);
+    let s_sim = scatter.sd();
+
+    // one GP per candidate and observable
+    let training: Vec<Option<CandidateTraining>> = cands
+        .iter()
+        .zip(&points)
+        .map(|((_, _, dom), pts)| {
+            if pts.len() < 3 {
+                return None;
+            }
+            let x: Vec<Vec<f64>> = pts
+                .iter()
+                .map(|p| vec![((p.0 - dom.0) / (dom.1 - dom.0)).clamp(0.0, 1.0)])
+                .collect();
+            let data = (0..n)
+                .map(|j| TrainingData {
+                    x: x.clone(),
+                    y: pts.iter().map(|p| p.1[j]).collect(),
+                    weights: pts.iter().map(|p| p.2).collect(),
+                    noise_floor: s_sim[j] * s_sim[j],
+                })
+                .collect();
+            Some(CandidateTraining {
+                strengths: pts.iter().map(|p| p.0).collect(),
+                data,
+            })
+        })
+        .collect();
+    let fp_sets: Vec<(Effect, &[TrainingData])> = cands
+        .iter()
+        .zip(&training)
+        .filter_map(|((e, _, _), t)| t.as_ref().map(|t| (*e, t.data.as_slice())))
+        .collect();
+    let fp = fingerprint(eo.kernel, &fp_sets);
+    let stored_hyper = match &eo.dir {
+        Some(d) => load_hyper(d)?,
+        None => None,
+    };
+    let reuse_hyper = stored_hyper
+        .as_ref()
+        .filter(|(f, kern, _)| *f == fp && kern == eo.kernel.key())
+        .map(|s| &s.2);
+    let jobs: Vec<(usize, usize)> = training
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.is_some())
+        .flat_map(|(c, _)| (0..n).map(move |j| (c, j)))
+        .collect();
+    progress(&format!(
+        "emulator: {} Gaussian processes ({} kernel), hyperparameters {}",
+        jobs.len(),
+        eo.kernel.key(),
+        if reuse_hyper.is_some() {
+            "read from the emulator folder"
+        } else {
+            "by maximum marginal likelihood"
+        }
+    ));
+    let fit_opts = FitOptions {
+        kernel: eo.kernel,
+        starts: eo.starts,
+        iterations: 300,
+        seed: opts.seed,
+    };
+    let fitted: Vec<Result<Gp, String>> = jobs
+        .par_iter()
+        .map(|&(c, j)| {
+            let e = cands[c].0;
+            let data = training[c]
+                .as_ref()
+                .map(|t| t.data[j].clone())
+                .ok_or("no data")?;
+            let place = format!("the emulator of {} for {}", obs[j], e);
+            match reuse_hyper {
+                Some(h) => {
+                    let hy = h
+                        .get(&(e.key().to_string(), obs[j].key().to_string()))
+                        .ok_or_else(|| format!("{place}: no stored hyperparameters"))?;
+                    Gp::with_hyper(eo.kernel, data, hy.clone())
+                }
+                None => Gp::fit(
+                    data,
+                    &FitOptions {
+                        seed: fit_opts.seed ^ ((c as u64) << 32 | j as u64),
+                        ..fit_opts
+                    },
+                ),
+            }
+            .map_err(|err| format!("{place}: {err}"))
+        })
+        .collect();
+    let mut emus: Vec<(Effect, (f64, f64), Vec<(Observable, Gp)>)> = Vec::new();
+    let mut fit_iter = fitted.into_iter();
+    for ((e, _, dom), t) in cands.iter().zip(&training) {
+        if t.is_none() {
+            continue;
+        }
+        let mut list = Vec::new();
+        for &o in obs.iter() {
+            let gp = fit_iter.next().ok_or("missing fit")??;
+            list.push((o, gp));
+        }
+        emus.push((*e, *dom, list));
+    }
+    if let Some(d) = &eo.dir {
+        if reuse_hyper.is_none() {
+            save_hyper(d, base.name(), eo.kernel, &fp, opts.seed, &emus)?;
+        }
+    }
+    let emulators = Emulators { candidates: emus };
+
+    // fit each candidate's strength on its emulator
+    let chi2_0 = chi2(m, &sigma, &y0);
+    let crit = Criterion::for_sample(n, 1);
+    let ic_0 = crit.value(chi2_0, 0, n);
+    let deviance = |pred: &[(f64, f64)]| -> f64 {
+        pred.iter()
+            .zip(m)
+            .zip(&sigma)
+            .map(|(((mu, v), m), s)| {
+                let s2 = s * s;
+                (m - mu) * (m - mu) / (s2 + v) + (1.0 + v / s2).ln()
+            })
+            .sum()
+    };
+    let mut rows = Vec::new();
+    for (((e, adm, dom), t), failed) in cands.iter().zip(&training).zip(&failures) {
+        let fit = match t {
+            None => Err(failed
+                .first()
+                .map(|f| f.1.clone())
+                .unwrap_or_else(|| "fewer than 3 design strengths ran".into())),
+            Some(_) => {
+                let f = |s: f64| deviance(&emulators.predict(*e, s).unwrap_or_default());
+                Ok(fit_profile(dom.0, dom.1, &f))
+            }
+        };
+        rows.push(candidate_row(
+            *e, adm, *dom, powder, fit, failed, crit, ic_0, n,
+        ));
+    }
+    progress("emulator: strengths fitted on the emulator; confirming the best candidate on the base simulator");
+
+    // conclude: the confirming rerun runs the base simulator on fresh seeds
+    let confirm_seeds: Vec<u64> = (0..n_seeds as u64)
+        .map(|k| opts.seed.wrapping_add(CONFIRMATION_SEED_OFFSET + k))
+        .collect();
+    let mut check: Option<(ModelConfig, Vec<f64>, Vec<f64>)> = None;
+    let mut rerun = |cfg: &ModelConfig| -> Result<Vec<f64>, String> {
+        let reqs: Vec<RunRequest> = confirm_seeds
+            .iter()
+            .map(|&s| RunRequest {
+                config: cfg.clone(),
+                seed: s,
+            })
+            .collect();
+        let res = exec.run(base, &reqs);
+        let (y, sd) = mean_sd(&res)?;
+        check = Some((cfg.clone(), y.clone(), sd));
+        Ok(y)
+    };
+    let c = Concluding {
+        sim_name: format!("emulator of {}", base.name()),
+        declared,
+        targets: &tg,
+        sigma: sigma.clone(),
+        s_sim,
+        y0,
+        chi2_0,
+        crit,
+        ic_0,
+        rows,
+        runs: plan.len(),
+        seeds: n_seeds,
+        seed_scatter_dof: scatter.dof,
+        opts,
+    };
+    let mut rep = conclude(c, &mut rerun)?;
+
+    let check = check.and_then(|(cfg, yb, sdb)| {
+        let es = cfg.effects.first().copied()?;
+        let pred = emulators.predict(es.effect, es.strength)?;
+        let rows: Vec<CheckRow> = obs
+            .iter()
+            .enumerate()
+            .map(|(j, &o)| {
+                let (mu, v) = pred[j];
+                let sm = sdb[j] / (n_seeds as f64).sqrt();
+                let den = (v + sm * sm).sqrt();
+                CheckRow {
+                    observable: o,
+                    unit: o.display_unit().into(),
+                    emulator_mean: o.to_display(mu),
+                    emulator_sd: o.to_display(v.sqrt()),
+                    base_mean: o.to_display(yb[j]),
+                    base_sd_of_mean: o.to_display(sm),
+                    z: if den > 0.0 { (yb[j] - mu) / den } else { 0.0 },
+                }
+            })
+            .collect();
+        Some(EmulatorCheck {
+            effect: es.effect,
+            strength: es.strength,
+            strength_unit: es.effect.strength_unit().into(),
+            seeds: confirm_seeds.clone(),
+            observables: rows,
+            chi2_emulator: pred
+                .iter()
+                .zip(m)
+                .zip(&sigma)
+                .map(|(((mu, v), m), s)| (m - mu) * (m - mu) / (s * s + v))
+                .sum(),
+            chi2_base: chi2(m, &sigma, &yb),
+        })
+    });
+    let confirmation_runs = if check.is_some() { n_seeds } else { 0 };
+    rep.emulator = Some(EmulatorReport {
+        base_simulator: base.name().into(),
+        kernel: eo.kernel,
+        design: format!(
+            "Latin hypercube of {} strengths per candidate over its search domain, the most space-filling (maximin) of {DESIGN_TRIES}",
+            eo.points
+        ),
+        points_per_candidate: eo.points,
+        seeds_per_point: r,
+        declared_runs: n_seeds,
+        training_runs: plan.len() - n_seeds,
+        confirmation_runs,
+        runs_reused: reused,
+        runs_computed: pending.len() + confirmation_runs,
+        hyperparameters_reused: reuse_hyper.is_some(),
+        dir: eo.dir.as_ref().map(|d| d.display().to_string()),
+        candidates: emulators
+            .candidates
+            .iter()
+            .zip(training.iter().flatten())
+            .map(|((e, _, gps), t)| EmulatorCandidate {
+                effect: *e,
+                strength_unit: e.strength_unit().into(),
+                training_strengths: t.strengths.clone(),
+                gps: gps
+                    .iter()
+                    .map(|(o, g)| GpSummary {
+                        observable: *o,
+                        unit: o.display_unit().into(),
+                        length_scale_normalised: g.hyper.length_scales[0],
+                        signal_sd: o.to_display(g.signal_sd()),
+                        noise_sd: o.to_display(g.noise_sd()),
+                        seed_scatter_sd: o.to_display(g.data.noise_floor.sqrt()),
+                        log_marginal_likelihood: g.log_marginal_likelihood,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        check,
+    });
+    Ok((rep, emulators))
+}

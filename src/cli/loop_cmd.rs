@@ -5,6 +5,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use tribospread::closure::close::SyntheticTruth;
+use tribospread::closure::emulated::{close_loop_emulated, EmulatorOptions};
+use tribospread::closure::emulator::Kernel;
 use tribospread::closure::measured::Kind;
 use tribospread::closure::spread_sim::SpreadSimulator;
 use tribospread::closure::synthetic::synthetic_measurements;
@@ -22,9 +24,12 @@ tribospread loop --powder prep --synthetic friction=0.4 --seeds 3\n  \
 tribospread loop --powder ga --synthetic none --json\n  \
 tribospread loop --powder ga --observables packing_density,sa\n  \
 tribospread loop --simulator spread --powder prep --synthetic electrostatic_charge=1.5e-4 --search electrostatic_charge=0:2.4e-4\n  \
+tribospread loop --simulator emulator --emulator-base spread --powder prep --emulator emu-prep\n  \
 tribospread loop --measured my_bed.toml --powder my_powder.toml --out loop-out\n\n\
 The default simulator is the closed-form surrogate (src/closure/surrogate.rs, seconds); \
-`--simulator spread` runs the DEM spreading simulation (minutes per run). Strengths are in SI: electrostatic_charge q/m in C/kg, \
+`--simulator spread` runs the DEM spreading simulation (minutes per run); `--simulator emulator` \
+searches on a Gaussian-process emulator trained on `--emulator-base` runs and confirms the \
+chosen effect with fresh base runs. Strengths are in SI: electrostatic_charge q/m in C/kg, \
 capillary_bridges RH as a fraction, surface_energy gamma in J/m^2, friction the sliding \
 coefficient, shape the elongated number fraction.")]
 pub struct Args {
@@ -37,9 +42,26 @@ pub struct Args {
     /// Make synthetic measured data with a hidden effect, EFFECT=STRENGTH (SI), or `none` (control).
     #[arg(long)]
     pub synthetic: Option<String>,
-    /// Simulator: `surrogate` (closed-form, seconds) or `spread` (the DEM spreading run, minutes per run).
+    /// Simulator: `surrogate` (closed-form, seconds), `spread` (the DEM spreading run, minutes per
+    /// run) or `emulator` (a Gaussian-process emulator of `--emulator-base`).
     #[arg(long, default_value = "surrogate")]
     pub simulator: String,
+    /// Base simulator that trains the emulator (`--simulator emulator`): `spread` or `surrogate`.
+    #[arg(long, default_value = "spread")]
+    pub emulator_base: String,
+    /// Folder of the emulator's training runs (training.json) and fitted hyperparameters
+    /// (emulator.json): written, and reused by a later loop with the same folder.
+    #[arg(long)]
+    pub emulator: Option<PathBuf>,
+    /// Design strengths per candidate of the emulator's training.
+    #[arg(long, default_value_t = 10)]
+    pub emulator_points: usize,
+    /// Base-simulator seeds per design strength.
+    #[arg(long, default_value_t = 2)]
+    pub emulator_seeds: usize,
+    /// Kernel of the emulator: matern52 or squared_exponential.
+    #[arg(long, default_value = "matern52")]
+    pub emulator_kernel: String,
     /// Scale of the `spread` simulator (quick, standard, full).
     #[arg(long, default_value = "quick")]
     pub scale: String,
@@ -165,7 +187,7 @@ pub fn simulator(name: &str, scale: &str) -> Result<Box<dyn Simulator>, CliError
             Ok(Box::new(SpreadSimulator::new(scale)))
         }
         other => Err(CliError::input(format!(
-            "--simulator: unknown simulator \"{other}\" (surrogate, spread)"
+            "--simulator: unknown simulator \"{other}\" (surrogate, spread, emulator)"
         ))),
     }
 }
@@ -247,7 +269,53 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
         powder.measured_elongated_fraction_uncertainty = m.uncertainty;
     }
     let declared = ModelConfig::declared(powder);
-    let sim = simulator(&args.simulator, &args.scale)?;
+    let emulated = args.simulator == "emulator";
+    let eo = if emulated {
+        if !matches!(args.emulator_base.as_str(), "spread" | "surrogate") {
+            return Err(CliError::input(format!(
+                "--emulator-base: unknown base simulator \"{}\" (spread, surrogate)",
+                args.emulator_base
+            )));
+        }
+        if args.emulator_points < 3 || args.emulator_points > 1000 {
+            return Err(CliError::input(
+                "--emulator-points: must be between 3 and 1000",
+            ));
+        }
+        if args.emulator_seeds == 0 || args.emulator_seeds > 1000 {
+            return Err(CliError::input(
+                "--emulator-seeds: must be between 1 and 1000",
+            ));
+        }
+        let kernel = Kernel::from_key(&args.emulator_kernel).ok_or_else(|| {
+            CliError::input(format!(
+                "--emulator-kernel: unknown kernel \"{}\" (matern52, squared_exponential)",
+                args.emulator_kernel
+            ))
+        })?;
+        if let Some(d) = &args.emulator {
+            if d.exists() && !d.is_dir() {
+                return Err(CliError::input(format!(
+                    "--emulator: {} is not a folder",
+                    d.display()
+                )));
+            }
+        }
+        Some(EmulatorOptions {
+            points: args.emulator_points,
+            seeds_per_point: args.emulator_seeds,
+            kernel,
+            dir: args.emulator.clone(),
+            ..EmulatorOptions::default()
+        })
+    } else {
+        None
+    };
+    let sim = if emulated {
+        simulator(&args.emulator_base, &args.scale)?
+    } else {
+        simulator(&args.simulator, &args.scale)?
+    };
     let sim: &dyn Simulator = sim.as_ref();
     let opts = LoopOptions {
         seeds: args.seeds,
@@ -323,15 +391,31 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
             kept
         }
     };
-    let mut rep = close_loop(
-        sim,
-        exec,
-        &declared,
-        &targets,
-        measured.max_avalanche_angle().as_ref(),
-        &opts,
-    )
-    .map_err(CliError::input)?;
+    let angle = measured.max_avalanche_angle();
+    let mut rep = match &eo {
+        Some(eo) => {
+            let quiet = args.json || !print;
+            let progress = |line: &str| {
+                if !quiet {
+                    eprintln!("{line}");
+                }
+            };
+            close_loop_emulated(
+                sim,
+                exec,
+                &declared,
+                &targets,
+                angle.as_ref(),
+                &opts,
+                eo,
+                &progress,
+            )
+            .map_err(CliError::input)?
+            .0
+        }
+        None => close_loop(sim, exec, &declared, &targets, angle.as_ref(), &opts)
+            .map_err(CliError::input)?,
+    };
     if let Some(h) = hidden {
         let named = rep.chosen == h.map(|h| h.effect);
         let within = match (h, rep.chosen) {

@@ -220,10 +220,10 @@ fn load_training(dir: &Path, base: &str, powder: &PowderModel) -> Result<Stored,
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
     let v: Value = serde_json::from_str(&text)
         .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
-    let fmt = field(&v, "format", &name)?.as_str().unwrap_or("");
-    if fmt != TRAINING_FORMAT {
+    let fmt = field(&v, "format", &name)?;
+    if fmt.as_str() != Some(TRAINING_FORMAT) {
         return Err(format!(
-            "{name}: format \"{fmt}\" is not \"{TRAINING_FORMAT}\""
+            "{name}: format is {fmt}, not \"{TRAINING_FORMAT}\" (not a file of tribospread's emulator)"
         ));
     }
     let b = field(&v, "base_simulator", &name)?.as_str().unwrap_or("");
@@ -372,10 +372,10 @@ fn load_hyper(dir: &Path) -> Result<Option<(String, String, StoredHyper)>, Strin
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
     let v: Value = serde_json::from_str(&text)
         .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
-    let fmt = field(&v, "format", &name)?.as_str().unwrap_or("");
-    if fmt != EMULATOR_FORMAT {
+    let fmt = field(&v, "format", &name)?;
+    if fmt.as_str() != Some(EMULATOR_FORMAT) {
         return Err(format!(
-            "{name}: format \"{fmt}\" is not \"{EMULATOR_FORMAT}\""
+            "{name}: format is {fmt}, not \"{EMULATOR_FORMAT}\" (not a file of tribospread's emulator)"
         ));
     }
     let fp = field(&v, "training_fingerprint", &name)?
@@ -509,6 +509,29 @@ fn save_hyper(
     write_atomic(&dir.join("emulator.json"), text.as_bytes())
 }
 
+/// Exponent p of the emulator's input u ∈ [0, 1] over a search domain: strength
+/// s = lo + (hi − lo) u^p. Charge acts through forces ∝ q² and a lumped surface energy changes
+/// the bed most at its low end, so both are emulated in u = ((s − lo)/(hi − lo))^(1/2), which
+/// spreads the design where the response is steep; the other strengths linearly.
+pub fn input_exponent(e: Effect) -> f64 {
+    match e {
+        Effect::ElectrostaticCharge | Effect::SurfaceEnergy => 2.0,
+        _ => 1.0,
+    }
+}
+
+/// Normalised emulator input of a strength.
+pub fn to_input(e: Effect, dom: (f64, f64), s: f64) -> f64 {
+    ((s - dom.0) / (dom.1 - dom.0))
+        .clamp(0.0, 1.0)
+        .powf(1.0 / input_exponent(e))
+}
+
+/// Strength of a normalised emulator input.
+pub fn from_input(e: Effect, dom: (f64, f64), u: f64) -> f64 {
+    dom.0 + (dom.1 - dom.0) * u.clamp(0.0, 1.0).powf(input_exponent(e))
+}
+
 /// The fitted emulator of every candidate, for predictions outside the loop (tests, tools).
 pub struct Emulators {
     /// per candidate: its search domain and one GP per observable (in `obs` order).
@@ -519,7 +542,7 @@ impl Emulators {
     /// Predictive mean and variance (SI) of every observable of `effect` at `strength`.
     pub fn predict(&self, effect: Effect, strength: f64) -> Option<Vec<(f64, f64)>> {
         let (_, dom, gps) = self.candidates.iter().find(|c| c.0 == effect)?;
-        let x = [((strength - dom.0) / (dom.1 - dom.0)).clamp(0.0, 1.0)];
+        let x = [to_input(effect, *dom, strength)];
         Some(gps.iter().map(|(_, g)| g.predict(&x)).collect())
     }
 }
@@ -563,7 +586,7 @@ pub fn close_loop_emulated(
     for (e, _, dom) in &cands {
         let ei = Effect::ALL.iter().position(|x| x == e).unwrap_or(0) as u64;
         let u = latin_hypercube_maximin(eo.points, 1, DESIGN_TRIES, opts.seed ^ (ei + 1));
-        let mut s: Vec<f64> = u.iter().map(|p| dom.0 + (dom.1 - dom.0) * p[0]).collect();
+        let mut s: Vec<f64> = u.iter().map(|p| from_input(*e, *dom, p[0])).collect();
         s.sort_by(f64::total_cmp);
         for (i, &x) in s.iter().enumerate() {
             for k in 0..r as u64 {
@@ -581,9 +604,14 @@ pub fn close_loop_emulated(
     }
 
     // reuse stored runs, compute the rest in one batch
+    // both stored files are read before anything runs: bad contents stop the loop at once
     let stored = match &eo.dir {
         Some(d) => load_training(d, base.name(), powder)?,
         None => Stored::new(),
+    };
+    let stored_hyper = match &eo.dir {
+        Some(d) => load_hyper(d)?,
+        None => None,
     };
     let mut results: Vec<Option<Result<Observables, String>>> = plan
         .iter()
@@ -676,14 +704,11 @@ pub fn close_loop_emulated(
     let training: Vec<Option<CandidateTraining>> = cands
         .iter()
         .zip(&points)
-        .map(|((_, _, dom), pts)| {
+        .map(|((e, _, dom), pts)| {
             if pts.len() < 3 {
                 return None;
             }
-            let x: Vec<Vec<f64>> = pts
-                .iter()
-                .map(|p| vec![((p.0 - dom.0) / (dom.1 - dom.0)).clamp(0.0, 1.0)])
-                .collect();
+            let x: Vec<Vec<f64>> = pts.iter().map(|p| vec![to_input(*e, *dom, p.0)]).collect();
             let data = (0..n)
                 .map(|j| TrainingData {
                     x: x.clone(),
@@ -704,10 +729,6 @@ pub fn close_loop_emulated(
         .filter_map(|((e, _, _), t)| t.as_ref().map(|t| (*e, t.data.as_slice())))
         .collect();
     let fp = fingerprint(eo.kernel, &fp_sets);
-    let stored_hyper = match &eo.dir {
-        Some(d) => load_hyper(d)?,
-        None => None,
-    };
     let reuse_hyper = stored_hyper
         .as_ref()
         .filter(|(f, kern, _)| *f == fp && kern == eo.kernel.key())

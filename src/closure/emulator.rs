@@ -16,6 +16,8 @@
 //!   −½ yᵀK⁻¹y − ½ ln|K| − (n/2) ln 2π, by Nelder–Mead from a fixed start and from seeded
 //!   random starts inside bounded boxes; the best start wins (ties by start order), so the fit
 //!   is deterministic for a seed and independent of the thread count;
+//! * a constant term of the targets' variance is added to every covariance, so the level of the
+//!   response is learned with its uncertainty, not fixed at the training mean;
 //! * prediction: mean m + s k*ᵀK⁻¹y and variance s²(k(x, x) − k*ᵀK⁻¹k*) of the latent mean
 //!   response (the noise of one run is not in it), by a dense Cholesky factorisation.
 //!
@@ -114,6 +116,11 @@ impl Default for FitOptions {
 const LN_ELL: (f64, f64) = (-4.6, 2.3); // 0.01 … 10
 const LN_SIGNAL: (f64, f64) = (-9.2, 4.6); // 1e-4 … 100
 const LN_EXTRA_NOISE: (f64, f64) = (-23.0, 1.0); // 1e-10 … 2.7
+/// Prior variance of a constant term in every covariance (standardised: the variance of the
+/// training targets): the level of the response is learned with its uncertainty (a vague prior
+/// on a constant mean, Rasmussen & Williams §2.7) instead of being fixed at the training mean,
+/// so that a flat response seen through seed noise keeps the uncertainty of its level.
+const MEAN_VAR: f64 = 1.0;
 /// Smallest noise variance (standardised) in K, which keeps the factorisation well posed when
 /// the seeds do not scatter at all.
 const JITTER: f64 = 1e-10;
@@ -215,7 +222,8 @@ fn factor(
     let mut k = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..=i {
-            let c = h.signal_var * kernel.corr(scaled_dist2(&d.x[i], &d.x[j], &h.length_scales));
+            let c = MEAN_VAR
+                + h.signal_var * kernel.corr(scaled_dist2(&d.x[i], &d.x[j], &h.length_scales));
             k[i * n + j] = c;
             k[j * n + i] = c;
         }
@@ -440,11 +448,13 @@ impl Gp {
             .data
             .x
             .iter()
-            .map(|xi| h.signal_var * self.kernel.corr(scaled_dist2(xi, x, &h.length_scales)))
+            .map(|xi| {
+                MEAN_VAR + h.signal_var * self.kernel.corr(scaled_dist2(xi, x, &h.length_scales))
+            })
             .collect();
         let mu: f64 = ks.iter().zip(&self.alpha).map(|(a, b)| a * b).sum();
         forward(&self.chol, n, &mut ks);
-        let v = (h.signal_var - ks.iter().map(|a| a * a).sum::<f64>()).max(0.0);
+        let v = (MEAN_VAR + h.signal_var - ks.iter().map(|a| a * a).sum::<f64>()).max(0.0);
         (self.mean + self.scale * mu, self.scale * self.scale * v)
     }
 

@@ -95,6 +95,9 @@ pub fn markdown(r: &LoopReport) -> String {
             c, r.chi2_before, margin
         );
     }
+    if let Some(e) = &r.emulator {
+        emulator_section(&mut s, e);
+    }
     if !r.not_simulated.is_empty() {
         let names: Vec<&str> = r.not_simulated.iter().map(|o| o.key()).collect();
         let _ = writeln!(
@@ -155,4 +158,88 @@ pub fn markdown(r: &LoopReport) -> String {
 /// The report as pretty JSON.
 pub fn json(r: &LoopReport) -> String {
     serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+/// The emulator's part of the Markdown report: training, hyperparameters, emulator against
+/// base at the confirmation point.
+fn emulator_section(s: &mut String, e: &super::emulated::EmulatorReport) {
+    let _ = writeln!(s, "## Emulator\n");
+    let _ = writeln!(
+        s,
+        "Searched on a Gaussian-process emulator ({} kernel) of **{}**: {}, {} seeds each. Base runs: {} declared + {} training + {} confirmation ({} read from {}, {} computed); hyperparameters {}.\n",
+        e.kernel.key(),
+        e.base_simulator,
+        e.design,
+        e.seeds_per_point,
+        e.declared_runs,
+        e.training_runs,
+        e.confirmation_runs,
+        e.runs_reused,
+        e.dir.as_deref().unwrap_or("no folder"),
+        e.runs_computed,
+        if e.hyperparameters_reused {
+            "read from the emulator folder (same training data)"
+        } else {
+            "fitted by maximum marginal likelihood"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| effect | observable | unit | length scale (of the domain) | signal sd | noise sd | seed scatter sd | ln marginal likelihood |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for c in &e.candidates {
+        for g in &c.gps {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.3} | {:.4} | {:.4} | {:.4} | {:.2} |",
+                c.effect,
+                g.observable,
+                g.unit,
+                g.length_scale_normalised,
+                g.signal_sd,
+                g.noise_sd,
+                g.seed_scatter_sd,
+                g.log_marginal_likelihood
+            );
+        }
+    }
+    match &e.check {
+        Some(c) => {
+            let _ = writeln!(
+                s,
+                "\nEmulator against base at the fitted point, {} = {}, {} fresh seeds: χ² {:.2} on the emulator, {:.2} on the base runs.\n",
+                c.effect,
+                strength(c.strength, &c.strength_unit),
+                c.seeds.len(),
+                c.chi2_emulator,
+                c.chi2_base
+            );
+            let _ = writeln!(
+                s,
+                "| observable | unit | emulator | ± 1σ | base | ± 1σ of mean | z |"
+            );
+            let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+            for o in &c.observables {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.2} |",
+                    o.observable,
+                    o.unit,
+                    o.emulator_mean,
+                    o.emulator_sd,
+                    o.base_mean,
+                    o.base_sd_of_mean,
+                    o.z
+                );
+            }
+            let _ = writeln!(s);
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "\nNo candidate was chosen, so no base runs confirmed a fitted point.\n"
+            );
+        }
+    }
 }

@@ -949,3 +949,147 @@ pub fn close_loop_emulated(
     });
     Ok((rep, emulators))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::simulator::SerialExecutor;
+    use crate::closure::synthetic::synthetic_measurements;
+    use crate::closure::{EffectStrength, Surrogate};
+
+    fn scratch(tag: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("tribospread-emulated-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    /// Saved and loaded, the emulator predicts the same numbers to the last bit; the input
+    /// warping maps the search domain onto [0, 1] and back.
+    #[test]
+    fn save_and_load_give_identical_predictions() {
+        let sim = Surrogate::default();
+        let declared = ModelConfig::declared(PowderModel::prep());
+        let hidden = EffectStrength {
+            effect: Effect::Friction,
+            strength: 0.4,
+        };
+        let targets =
+            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 2, 5)
+                .unwrap();
+        let opts = LoopOptions {
+            seeds: 2,
+            seed: 5,
+            candidates: vec![Effect::Friction, Effect::SurfaceEnergy],
+            ..LoopOptions::default()
+        };
+        let dir = scratch("roundtrip");
+        let eo = EmulatorOptions {
+            points: 6,
+            dir: Some(dir.clone()),
+            ..EmulatorOptions::default()
+        };
+        let lines = std::sync::Mutex::new(Vec::new());
+        let progress = |l: &str| lines.lock().unwrap().push(l.to_string());
+        let (r1, e1) = close_loop_emulated(
+            &sim,
+            &SerialExecutor,
+            &declared,
+            &targets,
+            None,
+            &opts,
+            &eo,
+            &progress,
+        )
+        .unwrap();
+        let (r2, e2) = close_loop_emulated(
+            &sim,
+            &SerialExecutor,
+            &declared,
+            &targets,
+            None,
+            &opts,
+            &eo,
+            &progress,
+        )
+        .unwrap();
+        let (a, b) = (r1.emulator.unwrap(), r2.emulator.unwrap());
+        assert!(!a.hyperparameters_reused && b.hyperparameters_reused);
+        assert_eq!(b.runs_reused, 2 + 2 * 6 * 2);
+        assert!(lines
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|l| l.contains("read from the emulator folder")));
+        for e in [Effect::Friction, Effect::SurfaceEnergy] {
+            let (_, dom, gps) = e1.candidates.iter().find(|c| c.0 == e).unwrap();
+            assert_eq!(gps.len(), r1.n_observables);
+            for k in 0..=20 {
+                let s = from_input(e, *dom, k as f64 / 20.0);
+                assert!((to_input(e, *dom, s) - k as f64 / 20.0).abs() < 1e-12);
+                let p1 = e1.predict(e, s).unwrap();
+                let p2 = e2.predict(e, s).unwrap();
+                for ((m1, v1), (m2, v2)) in p1.iter().zip(&p2) {
+                    assert_eq!(m1.to_bits(), m2.to_bits());
+                    assert_eq!(v1.to_bits(), v2.to_bits());
+                }
+            }
+        }
+        assert_eq!(r1.verdict, r2.verdict);
+        for (c1, c2) in r1.candidates.iter().zip(&r2.candidates) {
+            assert_eq!(c1.fitted.to_bits(), c2.fitted.to_bits());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The predictive variance enters χ²: the candidate's χ² at its fitted strength is
+    /// Σ (m − μ)²/(σ² + v) + ln(1 + v/σ²) of the emulator's prediction there, which differs
+    /// from the plain χ² Σ (m − μ)²/σ².
+    #[test]
+    fn the_predictive_variance_enters_chi2() {
+        let sim = Surrogate::default();
+        let declared = ModelConfig::declared(PowderModel::prep());
+        let hidden = EffectStrength {
+            effect: Effect::Friction,
+            strength: 0.4,
+        };
+        let targets =
+            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
+                .unwrap();
+        let opts = LoopOptions {
+            candidates: vec![Effect::Friction],
+            ..LoopOptions::default()
+        };
+        let eo = EmulatorOptions {
+            points: 4,
+            ..EmulatorOptions::default()
+        };
+        let (r, e) = close_loop_emulated(
+            &sim,
+            &SerialExecutor,
+            &declared,
+            &targets,
+            None,
+            &opts,
+            &eo,
+            &|_| {},
+        )
+        .unwrap();
+        let c = &r.candidates[0];
+        let pred = e.predict(Effect::Friction, c.fitted).unwrap();
+        let (mut d, mut plain) = (0.0, 0.0);
+        for (row, (mu, v)) in r.observables.iter().zip(&pred) {
+            let o = row.observable;
+            let (m, s, mu, v) = (
+                row.measured,
+                row.uncertainty,
+                o.to_display(*mu),
+                o.to_display(o.to_display(*v)),
+            );
+            d += (m - mu).powi(2) / (s * s + v) + (1.0 + v / (s * s)).ln();
+            plain += (m - mu).powi(2) / (s * s);
+        }
+        assert!((c.chi2 - d).abs() < 1e-9 * d, "{} vs {d}", c.chi2);
+        assert!((c.chi2 - plain).abs() > 1e-6, "{} vs {plain}", c.chi2);
+    }
+}

@@ -294,6 +294,10 @@ fn bad_emulator_folder_contents_are_one_line_errors() {
     let a: Vec<&str> = a.iter().map(String::as_str).collect();
     fails_with(&a, &["--emulator", "not a folder"]);
     fails_with(
+        &["loop", "--emulator", "some-folder"],
+        &["--emulator", "--simulator emulator"],
+    );
+    fails_with(
         &["loop", "--simulator", "emulator", "--emulator-base", "dem"],
         &["--emulator-base", "dem"],
     );

@@ -309,6 +309,11 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
             ..EmulatorOptions::default()
         })
     } else {
+        if args.emulator.is_some() {
+            return Err(CliError::input(
+                "--emulator: a folder of emulator runs needs --simulator emulator",
+            ));
+        }
         None
     };
     let sim = if emulated {

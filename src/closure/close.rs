@@ -396,7 +396,7 @@ pub fn close_loop(
     let mut runs = 0usize;
 
     // 1. declared model
-    let (y0, sd0) = run_means(sim, exec, std::slice::from_ref(declared), &seeds, &obs)
+    let (y0, sd0) = run_means(sim, exec, std::slice::from_ref(declared), &seeds, obs)
         .into_iter()
         .next()
         .unwrap_or_else(|| Err("no result".into()))
@@ -423,7 +423,7 @@ pub fn close_loop(
         .zip(&coarse)
         .flat_map(|((e, _, _), g)| g.iter().map(|&s| declared.with(*e, s)))
         .collect();
-    let coarse_y = run_means(sim, exec, &configs, &seeds, &obs);
+    let coarse_y = run_means(sim, exec, &configs, &seeds, obs);
     runs += configs.len() * seeds.len();
 
     // strengths the simulator could not run are recorded; a candidate with fewer than two
@@ -455,7 +455,7 @@ pub fn close_loop(
         if opts.refine == 0 {
             break;
         }
-        let sigma = scatter.sigma(&used, seeds.len());
+        let sigma = scatter.sigma(used, seeds.len());
         let mut fine: Vec<Vec<f64>> = Vec::new();
         for s in samples.iter_mut() {
             if s.is_empty() {
@@ -464,7 +464,7 @@ pub fn close_loop(
             }
             s.sort_by(|a, b| a.0.total_cmp(&b.0));
             let best = (0..s.len())
-                .min_by(|&a, &b| chi2(&m, &sigma, &s[a].1).total_cmp(&chi2(&m, &sigma, &s[b].1)))
+                .min_by(|&a, &b| chi2(m, &sigma, &s[a].1).total_cmp(&chi2(m, &sigma, &s[b].1)))
                 .unwrap_or(0);
             let lo = s[best.saturating_sub(1)].0;
             let hi = s[(best + 1).min(s.len() - 1)].0;
@@ -481,7 +481,7 @@ pub fn close_loop(
             .zip(&fine)
             .flat_map(|((e, _, _), g)| g.iter().map(|&s| declared.with(*e, s)))
             .collect();
-        let fine_y = run_means(sim, exec, &configs, &seeds, &obs);
+        let fine_y = run_means(sim, exec, &configs, &seeds, obs);
         runs += configs.len() * seeds.len();
         let mut k = 0;
         for (ci, f) in fine.iter().enumerate() {
@@ -499,9 +499,9 @@ pub fn close_loop(
     }
 
     // the final σ, with the seed scatter pooled over every configuration run
-    let sigma = scatter.sigma(&used, seeds.len());
+    let sigma = scatter.sigma(used, seeds.len());
     let s_sim = scatter.sd();
-    let chi2_0 = chi2(&m, &sigma, &y0);
+    let chi2_0 = chi2(m, &sigma, &y0);
     let crit = Criterion::for_sample(n, 1);
     let ic_0 = crit.value(chi2_0, 0, n);
 
@@ -752,7 +752,7 @@ pub(crate) fn conclude(
             let y1 = rerun(&cfg)
                 .map_err(|e| format!("the rerun with {} could not be run: {e}", rows[i].effect))?;
             runs += seeds;
-            let c = chi2(&m, &sigma, &y1);
+            let c = chi2(m, &sigma, &y1);
             let margin = 2.0
                 * (chi2_noise(m, &sigma, &y0, &s_sim, seeds)
                     + chi2_noise(m, &sigma, &y1, &s_sim, seeds))

@@ -359,6 +359,9 @@ fn fingerprint(kernel: Kernel, sets: &[(Effect, &[TrainingData])]) -> String {
     format!("{:016x}", fnv1a64(&bytes))
 }
 
+/// One candidate's emulator: effect, search domain, one GP per observable.
+pub type CandidateGps = (Effect, (f64, f64), Vec<(Observable, Gp)>);
+
 /// Stored hyperparameters: effect key → observable key → hyperparameters.
 type StoredHyper = BTreeMap<(String, String), Hyper>;
 
@@ -440,7 +443,7 @@ fn save_hyper(
     kernel: Kernel,
     fp: &str,
     fit_seed: u64,
-    gps: &[(Effect, (f64, f64), Vec<(Observable, Gp)>)],
+    gps: &[CandidateGps],
 ) -> Result<(), String> {
     let cands: Vec<Value> = gps
         .iter()
@@ -535,7 +538,7 @@ pub fn from_input(e: Effect, dom: (f64, f64), u: f64) -> f64 {
 /// The fitted emulator of every candidate, for predictions outside the loop (tests, tools).
 pub struct Emulators {
     /// per candidate: its search domain and one GP per observable (in `obs` order).
-    pub candidates: Vec<(Effect, (f64, f64), Vec<(Observable, Gp)>)>,
+    pub candidates: Vec<CandidateGps>,
 }
 
 impl Emulators {
@@ -782,7 +785,7 @@ pub fn close_loop_emulated(
             .map_err(|err| format!("{place}: {err}"))
         })
         .collect();
-    let mut emus: Vec<(Effect, (f64, f64), Vec<(Observable, Gp)>)> = Vec::new();
+    let mut emus: Vec<CandidateGps> = Vec::new();
     let mut fit_iter = fitted.into_iter();
     for ((e, _, dom), t) in cands.iter().zip(&training) {
         if t.is_none() {

@@ -146,10 +146,10 @@ fn standardise(d: &TrainingData) -> (f64, f64) {
     let mean = d.y.iter().sum::<f64>() / n;
     let var = d.y.iter().map(|y| (y - mean) * (y - mean)).sum::<f64>() / n;
     let mut scale = var.sqrt();
-    if !(scale > 0.0) {
+    if !(scale.is_finite() && scale > 0.0) {
         scale = d.noise_floor.sqrt();
     }
-    if !(scale > 0.0) {
+    if !(scale.is_finite() && scale > 0.0) {
         scale = mean.abs().max(1e-300);
     }
     (mean, scale)
@@ -162,7 +162,7 @@ fn cholesky(a: &mut [f64], n: usize) -> Option<()> {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if !(d.is_finite() && d > 0.0) {
             return None;
         }
         let d = d.sqrt();
@@ -483,8 +483,8 @@ pub fn latin_hypercube_maximin(n: usize, dim: usize, tries: usize, seed: u64) ->
                 let k = (rng.next_u64() % (i as u64 + 1)) as usize;
                 perm.swap(i, k);
             }
-            for i in 0..n {
-                pts[i][j] = (perm[i] as f64 + rng.uniform()) / n as f64;
+            for (p, &q) in pts.iter_mut().zip(&perm) {
+                p[j] = (q as f64 + rng.uniform()) / n as f64;
             }
         }
         let d = min_distance(&pts);

@@ -306,6 +306,7 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
             seeds_per_point: args.emulator_seeds,
             kernel,
             dir: args.emulator.clone(),
+            write: print,
             ..EmulatorOptions::default()
         })
     } else {

@@ -65,6 +65,9 @@ pub struct EmulatorOptions {
     pub starts: usize,
     /// folder of the stored training runs and hyperparameters.
     pub dir: Option<PathBuf>,
+    /// write the folder's files (false on every MPI rank but the first, which all read the
+    /// same folder and compute the same emulator).
+    pub write: bool,
 }
 
 impl Default for EmulatorOptions {
@@ -75,6 +78,7 @@ impl Default for EmulatorOptions {
             kernel: Kernel::Matern52,
             starts: 8,
             dir: None,
+            write: true,
         }
     }
 }
@@ -647,7 +651,7 @@ pub fn close_loop_emulated(
         .into_iter()
         .map(|r| r.unwrap_or_else(|| Err("not run".into())))
         .collect();
-    if let Some(d) = &eo.dir {
+    if let Some(d) = eo.dir.as_ref().filter(|_| eo.write) {
         let ok: Vec<(Planned, Observables)> = plan
             .iter()
             .zip(&results)
@@ -798,7 +802,7 @@ pub fn close_loop_emulated(
         }
         emus.push((*e, *dom, list));
     }
-    if let Some(d) = &eo.dir {
+    if let Some(d) = eo.dir.as_ref().filter(|_| eo.write) {
         if reuse_hyper.is_none() {
             save_hyper(d, base.name(), eo.kernel, &fp, opts.seed, &emus)?;
         }
@@ -1094,5 +1098,72 @@ mod tests {
         }
         assert!((c.chi2 - d).abs() < 1e-9 * d, "{} vs {d}", c.chi2);
         assert!((c.chi2 - plain).abs() > 1e-6, "{} vs {plain}", c.chi2);
+    }
+
+    /// The surrogate, failing at every friction above 1 and at every shape strength: the
+    /// failed design strengths are dropped and named, a candidate that cannot run at all is
+    /// unavailable, and the loop still names the hidden effect.
+    struct Failing(Surrogate);
+
+    impl Simulator for Failing {
+        fn name(&self) -> &str {
+            "failing surrogate"
+        }
+        fn observables(&self) -> Vec<Observable> {
+            self.0.observables()
+        }
+        fn observe(&self, c: &ModelConfig, seed: u64) -> Result<Observables, String> {
+            if c.strength(Effect::Friction).is_some_and(|s| s > 1.0) {
+                return Err("overlap guard".into());
+            }
+            if c.strength(Effect::Shape).is_some() {
+                return Err("no clumps".into());
+            }
+            self.0.observe(c, seed)
+        }
+    }
+
+    #[test]
+    fn failed_training_runs_are_dropped_and_named() {
+        let sim = Failing(Surrogate::default());
+        let declared = ModelConfig::declared(PowderModel::prep());
+        let hidden = EffectStrength {
+            effect: Effect::Friction,
+            strength: 0.4,
+        };
+        let targets =
+            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
+                .unwrap();
+        let opts = LoopOptions {
+            candidates: vec![Effect::Friction, Effect::Shape],
+            ..LoopOptions::default()
+        };
+        let (r, e) = close_loop_emulated(
+            &sim,
+            &SerialExecutor,
+            &declared,
+            &targets,
+            None,
+            &opts,
+            &EmulatorOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let f = &r.candidates[0];
+        assert_eq!(r.chosen, Some(Effect::Friction), "{}", r.verdict);
+        assert!(f.reason.contains("the simulator failed at"), "{}", f.reason);
+        assert!(f.reason.contains("overlap guard"), "{}", f.reason);
+        let shape = &r.candidates[1];
+        assert_eq!(shape.status, super::super::close::Status::Unavailable);
+        assert!(shape.reason.contains("no clumps"), "{}", shape.reason);
+        assert!(r.verdict.contains("NOT compared: shape"), "{}", r.verdict);
+        // the friction emulator is trained on the strengths that ran only
+        let rep = r.emulator.unwrap();
+        assert_eq!(rep.candidates.len(), 1);
+        assert!(rep.candidates[0]
+            .training_strengths
+            .iter()
+            .all(|&s| s <= 1.0));
+        assert!(e.predict(Effect::Shape, 0.5).is_none());
     }
 }

@@ -129,7 +129,17 @@ fn the_emulator_folder_is_reused_exactly() {
     assert_eq!(e1["hyperparameters_reused"], false);
     // units in the keys of the stored files
     let hyper = std::fs::read_to_string(d.join("emulator.json")).unwrap();
-    assert!(hyper.contains("\"noise_sd_pct\"") && hyper.contains("\"length_scales_C_per_kg\""));
+    for key in [
+        "noise_sd_pct",
+        "signal_sd_um",
+        "search_hi_C_per_kg",
+        "length_scales_1",
+    ] {
+        assert!(
+            hyper.contains(&format!("\"{key}\"")),
+            "{key} not in emulator.json"
+        );
+    }
     let training = std::fs::read_to_string(d.join("training.json")).unwrap();
     assert!(
         training.contains("\"packing_density_pct\"") && training.contains("\"strength_J_per_m2\"")

@@ -463,15 +463,18 @@ fn save_hyper(
                         "length_scales_normalised".into(),
                         json!(gp.hyper.length_scales),
                     );
-                    m.insert(
-                        format!("length_scales_{u}"),
-                        json!(gp
-                            .hyper
-                            .length_scales
-                            .iter()
-                            .map(|l| l * (dom.1 - dom.0))
-                            .collect::<Vec<f64>>()),
-                    );
+                    // in strength units where the input is linear in the strength
+                    if input_exponent(*e) == 1.0 {
+                        m.insert(
+                            format!("length_scales_{u}"),
+                            json!(gp
+                                .hyper
+                                .length_scales
+                                .iter()
+                                .map(|l| l * (dom.1 - dom.0))
+                                .collect::<Vec<f64>>()),
+                        );
+                    }
                     m.insert(format!("signal_sd_{su}"), json!(o.to_display(gp.signal_sd())));
                     m.insert(format!("noise_sd_{su}"), json!(o.to_display(gp.noise_sd())));
                     m.insert(
@@ -498,6 +501,7 @@ fn save_hyper(
             m.insert("effect".into(), json!(e.key()));
             m.insert(format!("search_lo_{u}"), json!(dom.0));
             m.insert(format!("search_hi_{u}"), json!(dom.1));
+            m.insert("input_exponent".into(), json!(input_exponent(*e)));
             m.insert("gps".into(), Value::Array(g));
             Value::Object(m)
         })

@@ -1,8 +1,9 @@
-//! The clump effective-mass approximation, measured on a settled spreading pile: the damping of
-//! a contact sees each clump member with its whole body mass M (LIGGGHTS `fix multisphere`,
-//! EDEM), while the exact effective mass of a body for a normal impulse at an off-centre contact
-//! is 1/m = 1/M + (r × n)ᵀ I⁻¹ (r × n). Over every particle–particle and particle–wall contact
-//! of the pile after the settle phase, prints the ratio m*_used/m*_exact (≥ 1: the damping
+//! The body-mass approximation of clumps, measured on a settled spreading pile: with
+//! `[contact] clump_mass = "body"` the damping of a contact sees each clump member with its whole
+//! body mass M (LIGGGHTS `fix multisphere`, EDEM), while the exact effective mass of a body for a
+//! normal impulse at an off-centre contact (the engine's default) is
+//! 1/m = 1/M + (r × n)ᵀ I⁻¹ (r × n). Over every particle–particle and particle–wall contact
+//! of the pile after the settle phase, prints the ratio m*_body/m*_exact (≥ 1: the damping
 //! coefficient η ∝ √m* is √ratio too large) and what it does to the restitution of such a contact
 //! (the Hertz–dashpot impact with ĉ √ratio, `dem::contact::damping::restitution_of`).
 //!

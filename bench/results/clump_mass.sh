@@ -6,9 +6,9 @@ cargo build --release --example clump_mass >&2
 echo "## Clump members in the damping: body mass against the exact effective mass"
 echo
 echo "\`cargo run --release --example clump_mass -- PRESET 1\` (the quick-scale pile after its settle"
-echo "phase; every contact's m*_used (members carry the body mass M) over m*_exact"
-echo "(1/m = 1/M + (r×n)ᵀI⁻¹(r×n) per body), and the restitution a contact with that ratio really"
-echo "gets for the target e):"
+echo "phase; every contact's m*_used under \`[contact] clump_mass = \"body\"\` (members carry the"
+echo "body mass M, LIGGGHTS' convention) over m*_exact (1/m = 1/M + (r×n)ᵀI⁻¹(r×n) per body, the"
+echo "default), and the restitution a contact with that ratio really gets for the target e):"
 echo
 first=1
 for p in ${PRESETS:-ga p-shape}; do

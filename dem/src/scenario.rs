@@ -297,6 +297,10 @@ pub struct ContactSpec {
     /// which keeps a bond's separation work) or "off" (the physical γ).
     #[serde(default)]
     pub cohesion_scaling: crate::contact::dmt::CohesionScaling,
+    /// The mass a clump member shows the contact laws: "exact" (default, the contact point's
+    /// effective mass 1/(1/M + (r×n)ᵀI⁻¹(r×n))) or "body" (the clump's mass, as LIGGGHTS).
+    #[serde(default)]
+    pub clump_mass: crate::rigid::contact_mass::ClumpMass,
     /// van der Waals term `[contact.vdw]` (off when absent).
     #[serde(default)]
     pub vdw: Option<VdwSpec>,
@@ -412,6 +416,7 @@ impl Default for ContactSpec {
             cohesion_limit: None,
             rolling_stiffness: None,
             cohesion_scaling: Default::default(),
+            clump_mass: Default::default(),
             vdw: None,
             capillary: None,
             contact_potential: None,
@@ -487,6 +492,7 @@ impl ContactSpec {
             twisting: self.twisting,
             cohesion: self.cohesion_law()? != CohesionLaw::Off,
             cohesion_scaling: self.cohesion_scaling,
+            clump_mass: self.clump_mass,
             extra: Default::default(),
             cohesion_limit: crate::contact::CohesionLimits {
                 default: match &self.cohesion_limit {

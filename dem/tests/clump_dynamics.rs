@@ -55,17 +55,24 @@ fn bent() -> ClumpTemplate {
     .unwrap()
 }
 
-/// A dumbbell tilted by 30° falls frictionless and elastically (e = 1) onto a plane: the lower
-/// member takes a vertical impulse J at lever r from the centre of mass; the impulse solution
-/// of the rigid body (Hertz contact time ≪ rotation time) is
-/// J = −2 v_c / (1/M + (r×n)·I⁻¹(r×n)), V' = V + J n/M, L' = L + r × J n.
-#[test]
-fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
+/// A dumbbell tilted by 30° falls frictionless onto a plane with restitution `e` and the
+/// member mass law `mass`: returns the clump before and after the bounce and the lower
+/// member's lever r from the centre of mass and (r × n)·I⁻¹(r × n), 1/kg.
+fn tilted_dumbbell_bounce(
+    e: f64,
+    mass: dem::rigid::contact_mass::ClumpMass,
+) -> (
+    ClumpTemplate,
+    dem::rigid::body::BodyState,
+    dem::rigid::body::BodyState,
+    [f64; 3],
+    f64,
+) {
     let t = rod(2, 1.2 * R);
     let mut b = WorldBuilder::new(open_box());
     let m = b.material(steel());
     b.default_pair(PairProps {
-        restitution: 1.0,
+        restitution: e,
         sliding_friction: 0.0,
         rolling_friction: 0.0,
         surface_energy: 0.0,
@@ -74,6 +81,7 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
         tangential: false,
         rolling: RollingLaw::Off,
         cohesion: false,
+        clump_mass: mass,
         ..ContactModel::default()
     });
     b.gravity([0.0; 3]);
@@ -88,8 +96,8 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
     b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], m));
     let mut w = b.build().unwrap();
     let body0 = w.clumps.state[c];
-    // expected: contact at the lower member's centre (lever to the contact point: the member
-    // centre's offset, its vertical part does not change r × n)
+    // the contact at the lower member (lever to the contact point: the member centre's offset,
+    // its vertical part does not change r × n)
     let lower = t
         .spheres
         .iter()
@@ -101,8 +109,7 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
         })
         .unwrap();
     let r = body0.orientation.rotate(lower);
-    let n = [0.0, 0.0, 1.0];
-    let rxn = cross(r, n);
+    let rxn = cross(r, [0.0, 0.0, 1.0]);
     // I⁻¹ in the world frame applied to rxn
     let rb = body0.orientation.rotate_inverse(rxn);
     let inv_i_rxn = body0.orientation.rotate([
@@ -110,10 +117,6 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
         rb[1] / t.inertia[1],
         rb[2] / t.inertia[2],
     ]);
-    let vc = v0[2];
-    let jn = -2.0 * vc / (1.0 / t.mass + dot(rxn, inv_i_rxn));
-    let vz_expected = v0[2] + jn / t.mass;
-    let l_expected = cross(r, [0.0, 0.0, jn]);
     let mut touched = false;
     for _ in 0..200_000 {
         w.step().unwrap();
@@ -124,8 +127,21 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
         }
     }
     assert!(touched);
-    let b1 = w.clumps.state[c];
-    let scale_v = v0[2].abs();
+    (t, body0, w.clumps.state[c], r, dot(rxn, inv_i_rxn))
+}
+
+/// Elastic (e = 1): the lower member takes a vertical impulse J at lever r from the centre of
+/// mass; the impulse solution of the rigid body (Hertz contact time ≪ rotation time) is
+/// J = −2 v_c / (1/M + (r×n)·I⁻¹(r×n)), V' = V + J n/M, L' = L + r × J n.
+#[test]
+fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
+    use dem::rigid::contact_mass::ClumpMass;
+    let (t, body0, b1, r, rot) = tilted_dumbbell_bounce(1.0, ClumpMass::Exact);
+    let vc = body0.velocity[2];
+    let jn = -2.0 * vc / (1.0 / t.mass + rot);
+    let vz_expected = vc + jn / t.mass;
+    let l_expected = cross(r, [0.0, 0.0, jn]);
+    let scale_v = vc.abs();
     assert!(
         (b1.velocity[2] - vz_expected).abs() < 0.01 * scale_v,
         "V'z = {:e}, expected {vz_expected:e}",
@@ -141,6 +157,33 @@ fn tilted_dumbbell_bounce_matches_the_rigid_body_impulse_solution() {
     let e0 = body0.kinetic_energy();
     let e1 = b1.kinetic_energy();
     assert!((e1 - e0).abs() < 1e-3 * e0, "energy {e0:e} -> {e1:e}");
+}
+
+/// With restitution e = 0.5 the contact point's normal velocity reverses to −e times its
+/// approach, J = −(1 + e) v_c / (1/M + (r×n)·I⁻¹(r×n)), when the damping sees the contact
+/// point's exact effective mass (`clump_mass = "exact"`, the default); with the clump's mass
+/// (`"body"`, LIGGGHTS' convention) the eccentric contact is over-damped and rebounds slower.
+#[test]
+fn an_eccentric_impact_meets_the_restitution_with_the_exact_member_mass() {
+    use dem::rigid::contact_mass::ClumpMass;
+    let e = 0.5;
+    let bounce = |mass| {
+        let (t, body0, b1, _, rot) = tilted_dumbbell_bounce(e, mass);
+        let vc = body0.velocity[2];
+        let jn = -(1.0 + e) * vc / (1.0 / t.mass + rot);
+        (b1.velocity[2], vc + jn / t.mass, vc)
+    };
+    let (vz, want, vc) = bounce(ClumpMass::Exact);
+    assert!(
+        (vz - want).abs() < 0.02 * vc.abs(),
+        "exact: V'z = {vz:e}, expected {want:e}"
+    );
+    let (vz_body, want_body, _) = bounce(ClumpMass::Body);
+    assert_eq!(want, want_body);
+    assert!(
+        vz_body < want - 0.03 * vc.abs(),
+        "body mass: V'z = {vz_body:e} should fall short of {want:e}"
+    );
 }
 
 /// Overlapping members of one clump never see each other: the neighbour list holds no pair,

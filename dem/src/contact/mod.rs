@@ -65,6 +65,9 @@ pub struct ContactModel {
     /// How cohesion enters the Coulomb limit, per material pair.
     #[serde(default)]
     pub cohesion_limit: CohesionLimits,
+    /// The mass a clump member shows the contact laws ([`crate::rigid::contact_mass`]).
+    #[serde(default)]
+    pub clump_mass: crate::rigid::contact_mass::ClumpMass,
 }
 
 /// How the cohesive forces of a contact — the DMT pull-off F_pull and the attraction of the
@@ -144,6 +147,7 @@ impl Default for ContactModel {
             cohesion_scaling: dmt::CohesionScaling::default(),
             extra: ExtraTerms::default(),
             cohesion_limit: CohesionLimits::default(),
+            clump_mass: Default::default(),
         }
     }
 }

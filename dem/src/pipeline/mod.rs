@@ -257,6 +257,7 @@ impl World {
         if self.contact_mass.len() != n {
             self.update_contact_mass();
         }
+        self.update_member_arms();
         self.check_invariants();
         let par = parallel();
         self.scratch.enter(Stage::Pairs);
@@ -607,7 +608,11 @@ impl World {
                         e_star: c.e_star,
                         vn,
                         force_n: 4.0 / 3.0 * c.e_star * r_eff.sqrt() * delta.powf(1.5),
-                        m_damping: mi * mo / (mi + mo),
+                        m_damping: if self.member_arms.is_empty() {
+                            mi * mo / (mi + mo)
+                        } else {
+                            1.0 / inv
+                        },
                         m_exact: 1.0 / inv,
                         ..Worst::default()
                     }
@@ -630,7 +635,11 @@ impl World {
                         e_star: pc.e_star,
                         vn,
                         force_n: 4.0 / 3.0 * pc.e_star * r.sqrt() * c.delta.powf(1.5),
-                        m_damping: self.contact_mass[i],
+                        m_damping: if self.member_arms.is_empty() {
+                            self.contact_mass[i]
+                        } else {
+                            1.0 / self.inverse_contact_mass_along(i, c.n)
+                        },
                         m_exact: 1.0 / self.inverse_contact_mass_along(i, c.n),
                         wall_speed: crate::vec3::norm(c.velocity),
                         ..Worst::default()

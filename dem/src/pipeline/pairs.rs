@@ -16,6 +16,7 @@ use crate::contact::{
 };
 use crate::neighbor::{Domain, NeighborList};
 use crate::particles::Spheres;
+use crate::rigid::contact_mass::MemberArm;
 use crate::vec3::{add, sub, Vec3};
 use rayon::prelude::*;
 
@@ -75,6 +76,7 @@ macro_rules! pair_ctx {
         $crate::pipeline::pairs::PairCtx::new(
             &$w.domain,
             &$w.contact_mass,
+            &$w.member_arms,
             &$w.coeffs,
             $w.materials.len(),
             &$w.model,
@@ -93,6 +95,8 @@ pub(crate) struct PairCtx<'a, X: ExtraTable> {
     period: Vec3,
     /// Contact mass of each sphere ([`crate::world::World::contact_mass`]).
     mass: &'a [f64],
+    /// Members' levers for the exact effective mass (empty: none).
+    arms: &'a [MemberArm],
     coeffs: &'a [PairCoeffs],
     nm: usize,
     model: &'a ContactModel,
@@ -108,6 +112,7 @@ impl<'a> PairCtx<'a, ExtraTerms> {
     pub(crate) fn new(
         domain: &'a Domain,
         mass: &'a [f64],
+        arms: &'a [MemberArm],
         coeffs: &'a [PairCoeffs],
         nm: usize,
         model: &'a ContactModel,
@@ -123,6 +128,7 @@ impl<'a> PairCtx<'a, ExtraTerms> {
         PairCtx {
             period,
             mass,
+            arms,
             coeffs,
             nm,
             model,
@@ -142,6 +148,7 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
         PairCtx {
             period: self.period,
             mass: self.mass,
+            arms: self.arms,
             coeffs: self.coeffs,
             nm: self.nm,
             model: self.model,
@@ -208,6 +215,13 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
             omega: at!(s.omega, p),
         };
         let mut g = ContactGeometry::pair(d, rsq.sqrt(), side(i, ri), side(j, rj));
+        if !self.arms.is_empty() {
+            let rot = at!(self.arms, i).rotational_inverse_mass(g.n)
+                + at!(self.arms, j).rotational_inverse_mass(g.n);
+            if rot > 0.0 {
+                g.m_eff = 1.0 / (1.0 / at!(self.mass, i) + 1.0 / at!(self.mass, j) + rot);
+            }
+        }
         let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
         let c = &self.coeffs[ck];
         let out = evaluate(self.model, Some(self.extra), c, &mut g, h, self.dt, || {

@@ -21,6 +21,8 @@ pub(crate) struct WallCtx<'a> {
     pub(crate) model: &'a ContactModel,
     /// Contact mass of each sphere.
     pub(crate) mass: &'a [f64],
+    /// Members' levers for the exact effective mass (empty: none).
+    pub(crate) arms: &'a [crate::rigid::contact_mass::MemberArm],
     pub(crate) time: f64,
     pub(crate) range: f64,
 }
@@ -35,6 +37,7 @@ macro_rules! wall_ctx {
             nm: $w.materials.len(),
             model: &$w.model,
             mass: &$w.contact_mass,
+            arms: &$w.member_arms,
             time: $w.time,
             range: $range,
         }
@@ -88,7 +91,7 @@ impl WallCtx<'_> {
     ) -> Option<(ContactGeometry, &PairCoeffs, PairBodies)> {
         let r = p.radius[i];
         let c = wall.contact(p.x[i], r, self.time, range)?;
-        let g = ContactGeometry::wall(
+        let mut g = ContactGeometry::wall(
             &c,
             Side {
                 radius: r,
@@ -97,6 +100,12 @@ impl WallCtx<'_> {
                 omega: p.omega[i],
             },
         );
+        if let Some(a) = self.arms.get(i) {
+            let rot = a.rotational_inverse_mass(g.n);
+            if rot > 0.0 {
+                g.m_eff = 1.0 / (1.0 / self.mass[i] + rot);
+            }
+        }
         let pc = &self.coeffs[p.material[i] as usize * self.nm + wall.material as usize];
         let bodies = PairBodies {
             charge: [p.charge[i], 0.0],

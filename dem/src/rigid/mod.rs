@@ -13,6 +13,7 @@
 //! - [`body`]: a rigid body's state, velocity-Verlet kick/drift, its members' positions and
 //!   velocities, and the wrench of the members' contact forces on the body.
 //! - [`clumps`]: the world's table of multi-sphere clumps (members are contact spheres).
+//! - [`contact_mass`]: the exact effective mass of a member at a contact.
 //!
 //! Conventions: the body frame of a clump is its principal frame with the origin at the centre
 //! of mass, so its inertia tensor is `diag(I1, I2, I3)`; angular momentum is carried in the
@@ -20,6 +21,7 @@
 
 pub mod body;
 pub mod clumps;
+pub mod contact_mass;
 pub mod inertia;
 pub mod quat;
 pub mod rotation;

@@ -477,6 +477,7 @@ impl WorldBuilder {
             charge: None,
             clumps: self.clumps,
             contact_mass: Vec::new(),
+            member_arms: Vec::new(),
         };
         world.prepare()?;
         let sort = world.sort_every > 0;

@@ -153,6 +153,10 @@ pub struct World {
     /// Mass each sphere shows the contact laws (its own; a clump member: the clump's), kg.
     #[serde(skip)]
     pub(crate) contact_mass: Vec<f64>,
+    /// Each member's lever for the exact effective mass at a contact, refreshed before every
+    /// force evaluation; empty without clumps or with `clump_mass = "body"`.
+    #[serde(skip)]
+    pub(crate) member_arms: Vec<crate::rigid::contact_mass::MemberArm>,
 }
 
 impl World {
@@ -190,11 +194,31 @@ impl World {
         Ok(())
     }
 
-    /// Mass each sphere shows the contact laws, kg: its own for a plain sphere, its clump's for a
-    /// clump member (the body mass enters the effective mass of the damping, as in LIGGGHTS
-    /// `fix multisphere`). Indexed like [`World::spheres`].
+    /// Mass each sphere shows the contact laws before its lever is counted, kg: its own for a
+    /// plain sphere, its clump's for a clump member. With `[contact] clump_mass = "exact"` (the
+    /// default) a member's contact then adds (r × n)ᵀ I⁻¹ (r × n) to the inverse mass
+    /// ([`crate::rigid::contact_mass`]); with `"body"` the clump's mass is the member's, as in
+    /// LIGGGHTS `fix multisphere`. Indexed like [`World::spheres`].
     pub fn contact_mass(&self) -> &[f64] {
         &self.contact_mass
+    }
+
+    /// Refreshes the members' levers ([`World::member_arms`]) from the clumps' present poses.
+    pub(crate) fn update_member_arms(&mut self) {
+        if self.clumps.state.is_empty()
+            || self.model.clump_mass == crate::rigid::contact_mass::ClumpMass::Body
+        {
+            self.member_arms.clear();
+            return;
+        }
+        let s = &self.spheres;
+        crate::rigid::contact_mass::fill_member_arms(
+            &mut self.member_arms,
+            &self.clumps,
+            &s.body,
+            &s.x,
+            &self.domain,
+        );
     }
 
     pub(crate) fn update_contact_mass(&mut self) {

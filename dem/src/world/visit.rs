@@ -73,7 +73,14 @@ impl World {
             v: s.v[p],
             omega: s.omega[p],
         };
-        Some(ContactGeometry::pair(d, r, side(i), side(j)))
+        let mut g = ContactGeometry::pair(d, r, side(i), side(j));
+        if let (Some(a), Some(b)) = (self.member_arms.get(i), self.member_arms.get(j)) {
+            let rot = a.rotational_inverse_mass(g.n) + b.rotational_inverse_mass(g.n);
+            if rot > 0.0 {
+                g.m_eff = 1.0 / (1.0 / self.contact_mass[i] + 1.0 / self.contact_mass[j] + rot);
+            }
+        }
+        Some(g)
     }
 
     /// Visits every particle–particle pair in contact: (i, j, history, geometry).

@@ -13,6 +13,11 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
 
+/// Whether `size` names a bundled size distribution (`data/powders/`) rather than a CSV.
+pub fn is_size_preset(size: &str) -> bool {
+    size == "ga" || size == "prep"
+}
+
 /// Built-in presets: (name, TOML text).
 pub const PRESETS: &[(&str, &str)] = &[
     ("ga", include_str!("../../data/spread/ga.toml")),
@@ -315,14 +320,103 @@ pub enum Sides {
     Glass,
     /// Periodic in y.
     Periodic,
+    /// No side boundary: open in y (particles that leave the width are lost).
+    None,
+}
+
+/// A temporary plane wall of the spreading set-up (`[[process.gates]]`): a gate holding the
+/// heap, a plug, a stop. It acts during `active_s` = [t_on, t_off) (seconds from the start of
+/// the run; the engine's wall window, `dem::walls::Wall::active_during`) and not at all outside
+/// it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateSpec {
+    /// Name in messages (default `gate N`).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// A point of the plane (m).
+    pub point_m: [f64; 3],
+    /// Normal pointing to the side the particles are on (any length, normalised).
+    pub normal: [f64; 3],
+    /// Material: `"glass"` (the optical glass of the sides) or `"steel"` (that of the plate and
+    /// the blade).
+    #[serde(default = "steel")]
+    pub material: String,
+    /// Active window [t_on, t_off) (s from the start of the run; `inf` = never removed).
+    /// Default: always.
+    #[serde(default = "always", alias = "active")]
+    pub active_s: [f64; 2],
+}
+
+fn steel() -> String {
+    "steel".into()
+}
+
+fn always() -> [f64; 2] {
+    [0.0, f64::INFINITY]
+}
+
+/// The cohesion law of every particle pair (particle–particle and particle against the plate,
+/// the blade, the glass sides and the gates).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CohesionLaw {
+    /// DMT: pull-off 4πγR* with `surface_energy_j_m2` (scaled per `domain.cohesion_scaling`).
+    #[default]
+    Dmt,
+    /// Simplified JKR (the LIGGGHTS `cohesion sjkr` law): F = k_c A over the overlap's lens
+    /// area, with k_c = `cohesion_energy_density_j_m3` (not scaled with the modulus).
+    Sjkr,
+    /// No cohesion.
+    Off,
+}
+
+impl CohesionLaw {
+    /// The name as written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            CohesionLaw::Dmt => "dmt",
+            CohesionLaw::Sjkr => "sjkr",
+            CohesionLaw::Off => "off",
+        }
+    }
+}
+
+/// The basis of a tabulated size distribution's cumulative fraction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SizeBasis {
+    /// Cumulative volume (mass) fraction.
+    #[default]
+    Volume,
+    /// Cumulative number fraction.
+    Number,
 }
 
 /// The powder: material, contacts and its size/shape distributions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PowderSpec {
-    /// Size distribution: a preset name of `data/powders/` (`ga`, `prep`).
+    /// Size distribution: a preset name of `data/powders/` (`ga`, `prep`) or the path of a CSV
+    /// of (diameter, cumulative fraction) rows (`dem::powder::psd::TabulatedPsd::read_csv`: a
+    /// header `diameter_m` gives metres, `diameter_um` or none micrometres; fractions in [0, 1]
+    /// or percent), on the basis `size_basis`. A relative path is relative to the scenario file.
     pub size: String,
+    /// Basis of a size CSV's cumulative fraction: `"volume"` (default: laser diffraction) or
+    /// `"number"`.
+    pub size_basis: SizeBasis,
+    /// Particles from a LAMMPS/LIGGGHTS `read_data` file (`atom_style sphere`: `id type diameter
+    /// density x y z`, an optional `Velocities` section), placed as they are instead of the
+    /// rained pile: spheres of the powder material (the density must equal `density_kg_m3`;
+    /// `size`, `shape` and `domain.pile_particles` do not apply). Positions in the machine frame
+    /// of the set-up (x along the travel, the blade's front face at 0.5 mm + the blade
+    /// thickness, y across from 0 to the width, z up from the plate). A relative path is
+    /// relative to the scenario file.
+    pub particles: Option<String>,
+    /// Cohesion law of every particle pair: `"dmt"` (default), `"sjkr"` or `"off"`.
+    pub cohesion: CohesionLaw,
+    /// SJKR cohesion energy density k_c (J/m³), with `cohesion = "sjkr"` (and only then).
+    pub cohesion_energy_density_j_m3: Option<f64>,
     /// Shape distribution: `ga`, `prep` (multi-sphere clumps) or `spheres`.
     pub shape: String,
     /// Oxide data for electrostatics: a powder of `data/oxide.toml` (`ga`, `prep`).
@@ -356,6 +450,10 @@ impl Default for PowderSpec {
     fn default() -> Self {
         PowderSpec {
             size: "prep".into(),
+            size_basis: SizeBasis::Volume,
+            particles: None,
+            cohesion: CohesionLaw::Dmt,
+            cohesion_energy_density_j_m3: None,
             shape: "prep".into(),
             oxide: "prep".into(),
             density_kg_m3: 7970.0,
@@ -382,8 +480,18 @@ pub struct ProcessSpec {
     pub gap_m: f64,
     /// Blade thickness along x (m).
     pub blade_thickness_m: f64,
-    /// Side boundaries.
+    /// Side boundaries: `"glass"`, `"periodic"` or `"none"`.
     pub sides: Sides,
+    /// Time the blade starts moving (s from the start of the run; it moves from the first
+    /// step at or after it). Unset: at `domain.settle_time_s`; set, it is the settle time
+    /// (the two may not both be set).
+    pub blade_start_s: Option<f64>,
+    /// Time the blade stops (s from the start of the run): the travel is then
+    /// `blade_speed_m_s` × (stop − start) (`domain.travel_m` may not be set with it).
+    pub blade_stop_s: Option<f64>,
+    /// Temporary plane walls (`[[process.gates]]`), each active over its window.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gates: Vec<GateSpec>,
     /// Stainless steel (plate and blade): density (kg/m³), E (Pa), ν.
     pub steel_density_kg_m3: f64,
     /// Stainless steel Young's modulus (Pa).
@@ -405,6 +513,9 @@ impl Default for ProcessSpec {
             gap_m: 300e-6,
             blade_thickness_m: 0.5e-3,
             sides: Sides::Glass,
+            blade_start_s: None,
+            blade_stop_s: None,
+            gates: Vec::new(),
             steel_density_kg_m3: 8060.0,
             steel_youngs_modulus_pa: 203e9,
             steel_poisson: 0.275,
@@ -737,7 +848,36 @@ impl SpreadSpec {
     pub fn from_file(path: &Path) -> Result<SpreadSpec, ConfigError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ConfigError(format!("{}: cannot read: {e}", path.display())))?;
-        Self::from_toml(&text, &path.display().to_string())
+        let source = path.display().to_string();
+        let mut spec = Self::from_toml(&text, &source)?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        spec.resolve_paths(dir, &source)?;
+        Ok(spec)
+    }
+
+    /// Makes the file paths of the scenario (`powder.particles`, `powder.size` when it is not
+    /// a preset name) relative to `dir` (the scenario file's folder) and checks that they
+    /// exist.
+    pub fn resolve_paths(&mut self, dir: &Path, source: &str) -> Result<(), ConfigError> {
+        let fix = |key: &str, v: &mut String| -> Result<(), ConfigError> {
+            let p = Path::new(v.as_str());
+            let full = if p.is_absolute() { p.to_path_buf() } else { dir.join(p) };
+            if !full.is_file() {
+                return Err(ConfigError(format!(
+                    "{source}: key '{key}': {} is not a file",
+                    full.display()
+                )));
+            }
+            *v = full.display().to_string();
+            Ok(())
+        };
+        if !is_size_preset(&self.powder.size) {
+            fix("powder.size", &mut self.powder.size)?;
+        }
+        if let Some(f) = self.powder.particles.as_mut() {
+            fix("powder.particles", f)?;
+        }
+        Ok(())
     }
 
     /// Scenario TOML text (`source` names it in errors).
@@ -773,9 +913,17 @@ impl SpreadSpec {
         let g = self.scale.geometry();
         let d = &self.domain;
         let pick = |a: Option<f64>, b: Option<f64>| a.or(b).unwrap_or(0.0);
+        let q = &self.process;
+        let settle_time_s = q
+            .blade_start_s
+            .unwrap_or_else(|| pick(d.settle_time_s, g.settle_time_s));
+        let travel_m = match q.blade_stop_s {
+            Some(stop) => q.blade_speed_m_s * (stop - settle_time_s),
+            None => pick(d.travel_m, g.travel_m),
+        };
         ResolvedDomain {
             width_m: pick(d.width_m, g.width_m),
-            travel_m: pick(d.travel_m, g.travel_m),
+            travel_m,
             pile_length_m: pick(d.pile_length_m, g.pile_length_m),
             pile_height_m: pick(d.pile_height_m, g.pile_height_m),
             pile_particles: d.pile_particles.or(g.pile_particles).unwrap_or(0),
@@ -785,7 +933,7 @@ impl SpreadSpec {
                 .or(g.cohesion_scaling)
                 .unwrap_or_default(),
             min_diameter_m: pick(d.min_diameter_m, g.min_diameter_m),
-            settle_time_s: pick(d.settle_time_s, g.settle_time_s),
+            settle_time_s,
             sample_interval_s: pick(d.sample_interval_s, g.sample_interval_s),
             frames: d.frames.or(g.frames).unwrap_or(0),
         }
@@ -808,6 +956,7 @@ impl SpreadSpec {
             }
         }
         let p = &self.powder;
+        let q = &self.process;
         pos("powder.density_kg_m3", p.density_kg_m3)?;
         pos("powder.youngs_modulus_pa", p.youngs_modulus_pa)?;
         if !(0.0..0.5).contains(&p.poisson) {
@@ -827,7 +976,10 @@ impl SpreadSpec {
         nonneg("powder.surface_energy_j_m2", p.surface_energy_j_m2)?;
         nonneg("powder.friction_glass", p.friction_glass)?;
         nonneg("powder.friction_steel", p.friction_steel)?;
-        for (k, v) in [("powder.size", &p.size), ("powder.oxide", &p.oxide)] {
+        if p.size.is_empty() {
+            return Err("key 'powder.size' must be \"ga\", \"prep\" or the path of a size CSV".into());
+        }
+        for (k, v) in [("powder.oxide", &p.oxide)] {
             if !["ga", "prep"].contains(&v.as_str()) {
                 return Err(format!("key '{k}' must be \"ga\" or \"prep\", got \"{v}\""));
             }
@@ -926,7 +1078,6 @@ impl SpreadSpec {
             85.0,
         )?;
         range("capillary.asperity_m", Some(cap.asperity_m), 0.0, 1e-6)?;
-        let q = &self.process;
         pos("process.blade_speed_m_s", q.blade_speed_m_s)?;
         pos("process.gap_m", q.gap_m)?;
         pos("process.blade_thickness_m", q.blade_thickness_m)?;
@@ -940,6 +1091,69 @@ impl SpreadSpec {
         ] {
             if !(0.0..0.5).contains(&v) {
                 return Err(format!("key '{k}' must be in [0, 0.5), got {v}"));
+            }
+        }
+        if p.cohesion == CohesionLaw::Sjkr {
+            match p.cohesion_energy_density_j_m3 {
+                Some(k) if k.is_finite() && k >= 0.0 => {}
+                Some(k) => {
+                    return Err(format!(
+                        "key 'powder.cohesion_energy_density_j_m3' must be >= 0 J/m3, got {k}"
+                    ))
+                }
+                None => {
+                    return Err("key 'powder.cohesion = \"sjkr\"' needs 'powder.cohesion_energy_density_j_m3' (J/m3)".into())
+                }
+            }
+        } else if p.cohesion_energy_density_j_m3.is_some() {
+            return Err(format!(
+                "key 'powder.cohesion_energy_density_j_m3' needs powder.cohesion = \"sjkr\" (it is \"{}\")",
+                p.cohesion.name()
+            ));
+        }
+        if p.particles.is_some() && self.domain.pile_particles.is_some() {
+            return Err("key 'domain.pile_particles' cannot be set with 'powder.particles' (the file gives the particles)".into());
+        }
+        if let Some(t) = q.blade_start_s {
+            nonneg("process.blade_start_s", t)?;
+            if self.domain.settle_time_s.is_some() {
+                return Err("key 'process.blade_start_s' cannot be set with 'domain.settle_time_s' (the blade's start ends the settling)".into());
+            }
+        }
+        if let Some(t) = q.blade_stop_s {
+            let start = self.geometry().settle_time_s;
+            if !(t.is_finite() && t > start) {
+                return Err(format!(
+                    "key 'process.blade_stop_s' must be after the blade's start ({start} s), got {t}"
+                ));
+            }
+            if self.domain.travel_m.is_some() {
+                return Err("key 'process.blade_stop_s' cannot be set with 'domain.travel_m' (the travel is the blade speed times its moving time)".into());
+            }
+        }
+        for (i, gate) in q.gates.iter().enumerate() {
+            let key = format!("process.gates[{}]", i + 1);
+            if !gate.point_m.iter().all(|x| x.is_finite()) {
+                return Err(format!("key '{key}.point_m' must be finite, got {:?}", gate.point_m));
+            }
+            let n2: f64 = gate.normal.iter().map(|x| x * x).sum();
+            if !(n2.is_finite() && n2 > 0.0) {
+                return Err(format!(
+                    "key '{key}.normal' must be a non-zero vector, got {:?}",
+                    gate.normal
+                ));
+            }
+            if gate.material != "glass" && gate.material != "steel" {
+                return Err(format!(
+                    "key '{key}.material' must be \"glass\" or \"steel\", got \"{}\"",
+                    gate.material
+                ));
+            }
+            let [on, off] = gate.active_s;
+            if on.is_nan() || off.is_nan() || on == f64::INFINITY || !(on < off) {
+                return Err(format!(
+                    "key '{key}.active_s' must be [t_on_s, t_off_s] with t_on_s < t_off_s, got [{on}, {off}]"
+                ));
             }
         }
         let g = self.geometry();

@@ -13,7 +13,7 @@
 
 use dem::powder::clump::ClumpTemplate;
 use dem::powder::insert::{self, BodyDraw, RainOptions, Region};
-use dem::powder::psd::Basis;
+use dem::powder::psd::{Basis, SizeDistribution, TabulatedPsd};
 use dem::powder::Powder;
 use rand::{RngExt, SeedableRng};
 
@@ -25,46 +25,121 @@ pub fn sample_diameters(
     d_min: f64,
     seed: u64,
 ) -> Result<(Vec<f64>, String), String> {
-    let powder = Powder::preset(name)?;
-    let (lo, hi) = powder.size.range();
+    sample_sizes(name, Basis::Volume, n, d_min, seed)
+}
+
+/// `n` diameters (m) of `size` — a powder preset (`ga`, `prep`) or the path of a size CSV of
+/// (diameter, cumulative fraction on `basis`) rows — truncated below at `d_min` (m), seeded;
+/// with a one-line description of the distribution for the report.
+pub fn sample_sizes(
+    size: &str,
+    basis: Basis,
+    n: usize,
+    d_min: f64,
+    seed: u64,
+) -> Result<(Vec<f64>, String), String> {
+    let (dist, label, assumed) = if super::config::is_size_preset(size) {
+        let powder = Powder::preset(size)?;
+        let assumed = powder
+            .assumptions
+            .iter()
+            .filter(|a| a.key.starts_with("size"))
+            .count();
+        (
+            powder.size,
+            format!("data/powders/{size}.toml"),
+            Some(assumed),
+        )
+    } else {
+        let t = TabulatedPsd::read_csv(std::path::Path::new(size), basis)?;
+        (SizeDistribution::Table(t), size.to_string(), None)
+    };
+    let (lo, hi) = dist.range();
     if d_min >= hi {
         return Err(format!(
-            "smallest diameter {:.1} um is not below the largest {:.1} um of powder '{name}'",
+            "smallest diameter {:.1} um is not below the largest {:.1} um of powder '{size}'",
             d_min * 1e6,
             hi * 1e6
         ));
     }
-    let f0 = powder
-        .size
-        .cdf(d_min.max(lo), Basis::Number)
-        .clamp(0.0, 1.0);
+    let f0 = dist.cdf(d_min.max(lo), Basis::Number).clamp(0.0, 1.0);
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
     let d: Vec<f64> = (0..n)
         .map(|_| {
             let u: f64 = rng.random();
-            powder
-                .size
-                .quantile(f0 + u * (1.0 - f0), Basis::Number)
+            dist.quantile(f0 + u * (1.0 - f0), Basis::Number)
                 .max(d_min)
         })
         .collect();
-    let dv = powder.size.d_values(Basis::Volume);
-    let assumed = powder
-        .assumptions
-        .iter()
-        .filter(|a| a.key.starts_with("size"))
-        .count();
+    let dv = dist.d_values(Basis::Volume);
+    let assumed = match assumed {
+        Some(k) => format!(" ({k} size values assumed there)"),
+        None => String::new(),
+    };
     let source = format!(
-        "data/powders/{name}.toml: D10/D50/D90 by volume {:.0}/{:.0}/{:.0} um, range {:.0}-{:.0} um ({} size values assumed there), truncated below {:.0} um for this scale",
+        "{label}: D10/D50/D90 by volume {:.0}/{:.0}/{:.0} um, range {:.0}-{:.0} um{assumed}, truncated below {:.0} um for this scale",
         dv[0] * 1e6,
         dv[1] * 1e6,
         dv[2] * 1e6,
         lo * 1e6,
         hi * 1e6,
-        assumed,
         d_min.max(lo) * 1e6
     );
     Ok((d, source))
+}
+
+/// Spheres read from a LAMMPS/LIGGGHTS data file (`dem::lammps_data`), checked against the
+/// set-up: every sphere of density `density` (kg/m³), inside the width in y (between glass
+/// sides the whole sphere, with periodic sides its centre, open sides anywhere), above the
+/// plate and ahead of the blade's front face `x_front` (m).
+pub fn read_particles(
+    path: &str,
+    density: f64,
+    x_front: f64,
+    width: f64,
+    sides: super::Sides,
+) -> Result<Vec<dem::lammps_data::DataAtom>, String> {
+    let file = dem::lammps_data::read(std::path::Path::new(path))?;
+    if file.atoms.is_empty() {
+        return Err(format!("{path}: no atoms"));
+    }
+    for a in &file.atoms {
+        let at = format!(
+            "{path}: atom {} at ({:.4e}, {:.4e}, {:.4e}) m",
+            a.id, a.x[0], a.x[1], a.x[2]
+        );
+        if !(a.radius.is_finite() && a.radius > 0.0) {
+            return Err(format!("{at}: diameter {} m is not positive", 2.0 * a.radius));
+        }
+        if !a.x.iter().chain(&a.v).chain(&a.omega).all(|x| x.is_finite()) {
+            return Err(format!("{at}: a position or velocity is not finite"));
+        }
+        if (a.density - density).abs() > 1e-9 * density {
+            return Err(format!(
+                "{at}: density {} kg/m3 differs from powder.density_kg_m3 = {density} (set it to the file's)",
+                a.density
+            ));
+        }
+        if a.x[2] - a.radius < 0.0 {
+            return Err(format!("{at}: below the plate z = 0"));
+        }
+        if a.x[0] - a.radius < x_front {
+            return Err(format!(
+                "{at}: not ahead of the blade's front face x = {x_front:.4e} m"
+            ));
+        }
+        let r_in = match sides {
+            super::Sides::Glass => a.radius,
+            super::Sides::Periodic => 0.0,
+            super::Sides::None => f64::NEG_INFINITY,
+        };
+        if r_in.is_finite() && (a.x[1] - r_in < 0.0 || a.x[1] + r_in > width) {
+            return Err(format!(
+                "{at}: outside the width 0..{width:.4e} m of the sides"
+            ));
+        }
+    }
+    Ok(file.atoms)
 }
 
 /// Centres (m), radii (m) and the top of the box used (m).

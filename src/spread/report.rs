@@ -137,7 +137,7 @@ pub fn summary(r: &SpreadResult) -> Value {
             "blade_speed_mm_s": s.process.blade_speed_m_s * 1e3,
             "gap_um": s.process.gap_m * 1e6,
             "blade_thickness_mm": s.process.blade_thickness_m * 1e3,
-            "sides": match s.process.sides { super::Sides::Glass => "optical glass walls", super::Sides::Periodic => "periodic" },
+            "sides": match s.process.sides { super::Sides::Glass => "optical glass walls", super::Sides::Periodic => "periodic", super::Sides::None => "none (open)" },
             "width_mm": g.width_m * 1e3,
             "travel_mm": g.travel_m * 1e3,
             "pile_box_mm": [g.pile_length_m * 1e3, g.width_m * 1e3, g.pile_height_m * 1e3],

@@ -14,7 +14,7 @@ use dem::measure::{self, Snapshot};
 use dem::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::config::{Electrostatics, ResolvedDomain, Sides, SpreadSpec};
+use super::config::{CohesionLaw, Electrostatics, ResolvedDomain, Sides, SizeBasis, SpreadSpec};
 use super::electrostatics::{self, Setup};
 use super::measurements::{self, Measured};
 use super::plot::SideFrame;
@@ -93,16 +93,32 @@ pub struct Pile {
     pub box_lo: [f64; 3],
     /// The insertion box (m).
     pub box_hi: [f64; 3],
+    /// Spheres read from `powder.particles` (placed as they are; empty for a rained pile).
+    pub atoms: Vec<dem::lammps_data::DataAtom>,
 }
 
 /// Phase 1, insertion: `pile_particles` diameters drawn from the size distribution, a shape
 /// class per body, the bodies rained without overlaps into the box in front of the blade.
+///
+/// With `powder.particles` the spheres of that file are the pile instead, as they are.
 pub fn insertion(spec: &SpreadSpec) -> Result<Pile, String> {
     let g = spec.geometry();
     let p = &spec.powder;
-    let (diam, size_source) =
-        powder::sample_diameters(&p.size, g.pile_particles, g.min_diameter_m, spec.seed)?;
     let x_front0 = BLADE_REAR0_M + spec.process.blade_thickness_m;
+    if let Some(path) = &p.particles {
+        return pile_from_file(path, spec, x_front0);
+    }
+    let basis = match p.size_basis {
+        SizeBasis::Volume => dem::powder::psd::Basis::Volume,
+        SizeBasis::Number => dem::powder::psd::Basis::Number,
+    };
+    let (diam, size_source) = powder::sample_sizes(
+        &p.size,
+        basis,
+        g.pile_particles,
+        g.min_diameter_m,
+        spec.seed,
+    )?;
     let box_lo = [x_front0 + 1e-6, 0.0, 0.0];
     let box_hi = [x_front0 + g.pile_length_m, g.width_m, g.pile_height_m];
     let shapes = powder::shapes(&p.shape, p.elongated_fraction)?;
@@ -120,6 +136,51 @@ pub fn insertion(spec: &SpreadSpec) -> Result<Pile, String> {
         n_elongated,
         box_lo,
         box_hi,
+        atoms: Vec::new(),
+    })
+}
+
+/// The pile of a particle file (`powder.particles`): its spheres, checked against the set-up.
+fn pile_from_file(path: &str, spec: &SpreadSpec, x_front0: f64) -> Result<Pile, String> {
+    let g = spec.geometry();
+    let atoms = powder::read_particles(
+        path,
+        spec.powder.density_kg_m3,
+        x_front0,
+        g.width_m,
+        spec.process.sides,
+    )?;
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let (mut d_lo, mut d_hi) = (f64::INFINITY, 0.0f64);
+    for a in &atoms {
+        for k in 0..3 {
+            lo[k] = lo[k].min(a.x[k] - a.radius);
+            hi[k] = hi[k].max(a.x[k] + a.radius);
+        }
+        d_lo = d_lo.min(2.0 * a.radius);
+        d_hi = d_hi.max(2.0 * a.radius);
+    }
+    let region = dem::powder::insert::Region { min: lo, max: hi };
+    Ok(Pile {
+        insertion: dem::powder::insert::Insertion {
+            bodies: Vec::new(),
+            spheres: Vec::new(),
+            region,
+            not_placed: Vec::new(),
+        },
+        top_m: hi[2],
+        shapes: powder::shapes("spheres", None)?,
+        size_source: format!(
+            "{path}: {} spheres read, diameters {:.1}-{:.1} um",
+            atoms.len(),
+            d_lo * 1e6,
+            d_hi * 1e6
+        ),
+        n_elongated: 0,
+        box_lo: lo,
+        box_hi: hi,
+        atoms,
     })
 }
 
@@ -242,9 +303,14 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     let x_hi = x_front0 + g.travel_m + 3.0 * g.pile_length_m + 2e-3;
     let z_hi = (pile.top_m + 1e-3).max(blade.top + 1e-3);
     let periodic = q.sides == Sides::Periodic;
+    // open sides: the box reaches one width beyond each side (what leaves it is lost)
+    let (y_lo, y_hi) = match q.sides {
+        Sides::None => (-g.width_m, 2.0 * g.width_m),
+        _ => (0.0, g.width_m),
+    };
     let domain = Domain {
-        lo: [0.0, 0.0, -1e-3],
-        hi: [x_hi, g.width_m, z_hi],
+        lo: [0.0, y_lo, -1e-3],
+        hi: [x_hi, y_hi, z_hi],
         periodic: [false, periodic, false],
     };
 
@@ -275,11 +341,16 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         )
         .softened(glass_soft),
     );
+    // the cohesion law of every particle pair: DMT through γ, SJKR as the engine's extra term
+    // (γ = 0 then, so that the adhesion is not counted twice), or none
     let pp = PairProps {
         restitution: p.restitution,
         sliding_friction: p.sliding_friction,
         rolling_friction: p.rolling_friction,
-        surface_energy: p.surface_energy_j_m2,
+        surface_energy: match p.cohesion {
+            CohesionLaw::Dmt => p.surface_energy_j_m2,
+            CohesionLaw::Sjkr | CohesionLaw::Off => 0.0,
+        },
     };
     b.pair(particle, particle, pp);
     b.pair(
@@ -300,6 +371,9 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     );
     b.default_pair(pp);
     b.insertion(particle, &pile.insertion, &pile.shapes.templates);
+    for a in &pile.atoms {
+        b.sphere_with(particle, a.x, a.v, a.omega, a.radius);
+    }
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], steel));
     // Settling: the gate is closed (blade down to the plate), blade at rest.
     b.wall(Wall::blade(
@@ -309,7 +383,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         [0.0; 3],
         steel,
     ));
-    if !periodic {
+    if q.sides == Sides::Glass {
         b.wall(Wall::plane("glass y=0", [0.0; 3], [0.0, 1.0, 0.0], glass));
         b.wall(Wall::plane(
             "glass y=W",
@@ -318,11 +392,28 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
             glass,
         ));
     }
+    // the temporary walls, after the fixed ones, each acting over its window
+    for (i, gate) in q.gates.iter().enumerate() {
+        let name = gate.name.clone().unwrap_or_else(|| format!("gate {}", i + 1));
+        let mat = if gate.material == "glass" { glass } else { steel };
+        let [on, off] = gate.active_s;
+        b.wall(Wall::plane(&name, gate.point_m, gate.normal, mat).active_during(on, off));
+    }
     let cap = &spec.capillary;
     let mut model = dem::contact::ContactModel {
         cohesion_scaling: g.cohesion_scaling,
         ..dem::contact::ContactModel::default()
     };
+    match p.cohesion {
+        CohesionLaw::Dmt => {}
+        CohesionLaw::Sjkr => {
+            // one k_c for every pair in the world: particle–particle, –plate, –blade, –glass
+            // and –gate (wall–wall pairs never touch)
+            let k = p.cohesion_energy_density_j_m3.unwrap_or(0.0);
+            model.extra.sjkr = Some(dem::contact::sjkr::Sjkr::new(k));
+        }
+        CohesionLaw::Off => model.cohesion = false,
+    }
     if cap.relative_humidity > 0.0 {
         model.extra.capillary = Some(dem::contact::capillary::Capillary {
             relative_humidity: cap.relative_humidity,
@@ -498,7 +589,9 @@ impl RunState {
         })
     }
 
-    fn checkpoint(&mut self, phase: Phase, k: u64) -> Result<(), String> {
+    /// Writes the checkpoint of the run after step `k` of `phase` now (when the run has a
+    /// checkpoint plan; [`RunState::advance`] calls it when one is due).
+    pub fn checkpoint(&mut self, phase: Phase, k: u64) -> Result<(), String> {
         let wall_s = self.clock.wall();
         self.saver.save_run(
             phase,
@@ -705,7 +798,7 @@ impl RunState {
         let (p, g) = (&self.spec.powder, &self.layout.g);
         let e_sim = g.sim_youngs_modulus_pa;
         let cohesion = CohesionScalingReport::of(&self.spec);
-        let softening = vec![
+        let mut softening = vec![
             format!(
                 "Young's modulus softened from {:.3e} Pa (physical) to {:.3e} Pa (contacts), factor {:.0}; the steel and glass walls take the same softened modulus (their physical moduli 203 GPa and 5.3 GPa are kept for nothing else)",
                 p.youngs_modulus_pa,
@@ -722,6 +815,27 @@ impl RunState {
             cohesion.statement(),
             "wall restitution, rolling friction and surface energy: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into(),
         ];
+        match p.cohesion {
+            CohesionLaw::Dmt => {}
+            CohesionLaw::Sjkr => softening.push(format!(
+                "cohesion law sjkr on every particle pair and wall: k_c = {:.3e} J/m3, not scaled with the softened modulus; the DMT surface energy and its scaling above do not act",
+                p.cohesion_energy_density_j_m3.unwrap_or(0.0)
+            )),
+            CohesionLaw::Off => softening.push(
+                "cohesion off: no DMT or SJKR attraction on any pair; the surface energy and its scaling above do not act".into(),
+            ),
+        }
+        for (i, gate) in self.spec.process.gates.iter().enumerate() {
+            softening.push(format!(
+                "temporary wall '{}' ({}): plane through {:?} m, normal {:?}, active from {} s to {} s of the run",
+                gate.name.clone().unwrap_or_else(|| format!("gate {}", i + 1)),
+                gate.material,
+                gate.point_m,
+                gate.normal,
+                gate.active_s[0],
+                gate.active_s[1]
+            ));
+        }
         let wall_time_s = self.wall_s();
         let RunState {
             spec,

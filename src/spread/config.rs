@@ -861,7 +861,11 @@ impl SpreadSpec {
     pub fn resolve_paths(&mut self, dir: &Path, source: &str) -> Result<(), ConfigError> {
         let fix = |key: &str, v: &mut String| -> Result<(), ConfigError> {
             let p = Path::new(v.as_str());
-            let full = if p.is_absolute() { p.to_path_buf() } else { dir.join(p) };
+            let full = if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                dir.join(p)
+            };
             if !full.is_file() {
                 return Err(ConfigError(format!(
                     "{source}: key '{key}': {} is not a file",
@@ -977,7 +981,9 @@ impl SpreadSpec {
         nonneg("powder.friction_glass", p.friction_glass)?;
         nonneg("powder.friction_steel", p.friction_steel)?;
         if p.size.is_empty() {
-            return Err("key 'powder.size' must be \"ga\", \"prep\" or the path of a size CSV".into());
+            return Err(
+                "key 'powder.size' must be \"ga\", \"prep\" or the path of a size CSV".into(),
+            );
         }
         for (k, v) in [("powder.oxide", &p.oxide)] {
             if !["ga", "prep"].contains(&v.as_str()) {
@@ -1134,7 +1140,10 @@ impl SpreadSpec {
         for (i, gate) in q.gates.iter().enumerate() {
             let key = format!("process.gates[{}]", i + 1);
             if !gate.point_m.iter().all(|x| x.is_finite()) {
-                return Err(format!("key '{key}.point_m' must be finite, got {:?}", gate.point_m));
+                return Err(format!(
+                    "key '{key}.point_m' must be finite, got {:?}",
+                    gate.point_m
+                ));
             }
             let n2: f64 = gate.normal.iter().map(|x| x * x).sum();
             if !(n2.is_finite() && n2 > 0.0) {

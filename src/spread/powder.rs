@@ -67,8 +67,7 @@ pub fn sample_sizes(
     let d: Vec<f64> = (0..n)
         .map(|_| {
             let u: f64 = rng.random();
-            dist.quantile(f0 + u * (1.0 - f0), Basis::Number)
-                .max(d_min)
+            dist.quantile(f0 + u * (1.0 - f0), Basis::Number).max(d_min)
         })
         .collect();
     let dv = dist.d_values(Basis::Volume);
@@ -109,9 +108,18 @@ pub fn read_particles(
             a.id, a.x[0], a.x[1], a.x[2]
         );
         if !(a.radius.is_finite() && a.radius > 0.0) {
-            return Err(format!("{at}: diameter {} m is not positive", 2.0 * a.radius));
+            return Err(format!(
+                "{at}: diameter {} m is not positive",
+                2.0 * a.radius
+            ));
         }
-        if !a.x.iter().chain(&a.v).chain(&a.omega).all(|x| x.is_finite()) {
+        if !a
+            .x
+            .iter()
+            .chain(&a.v)
+            .chain(&a.omega)
+            .all(|x| x.is_finite())
+        {
             return Err(format!("{at}: a position or velocity is not finite"));
         }
         if (a.density - density).abs() > 1e-9 * density {

@@ -10,8 +10,11 @@
 //! checkpoint a run resumes from, the result equals the uninterrupted run's (tested by killing
 //! a run: `tests/spread_resume.rs`). The wall time of the run adds the time before the kill.
 //!
-//! The scenario is part of the checkpoint (its JSON): resuming with a different scenario, or a
-//! checkpoint of another format version, is refused with a message naming the file.
+//! The resolved scenario is part of the checkpoint (its JSON). Resuming with a scenario whose
+//! keys differ applies the keys that may change ([`CHANGEABLE`] at any point,
+//! [`CHANGEABLE_BEFORE_SPREAD`] while the checkpoint is still in the settle phase) and names
+//! them on stderr; any other changed key is refused with one line naming the file and the first
+//! such key (never silently ignored). A checkpoint of another format version is refused too.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -54,13 +57,89 @@ pub(crate) struct Saved {
     pub rec: Option<Recorders>,
 }
 
+/// Keys a resumed run may change at any point: names and the settings of the measure phase,
+/// which reads the final state and the recorders after the last step.
+pub const CHANGEABLE: &[&str] = &[
+    "name",
+    "description",
+    "measure.window_start_frac",
+    "measure.window_end_frac",
+    "measure.subwindows",
+    "measure.height_cell_m",
+    "measure.pore_depth_m",
+    "measure.pore_min_cells",
+    "measure.bond_threshold_n",
+    "measure.regime_align_half_angle_deg",
+    "measure.regime_deposition_half_angle_deg",
+    "measure.regime_min_coherence",
+    "measure.regime_still_fraction",
+];
+
+/// Keys a resumed run may change while its checkpoint is in the settle phase: the settle time
+/// (the blade's start; not before the checkpoint's step), the frames and the samples of the
+/// recorders, which are attached when the blade starts.
+pub const CHANGEABLE_BEFORE_SPREAD: &[&str] = &[
+    "domain.settle_time_s",
+    "process.blade_start_s",
+    "domain.frames",
+    "domain.sample_interval_s",
+    "measure.mass_flow_bin_s",
+    "measure.profile_dz_m",
+    "measure.roi_f_length_m",
+    "measure.roi_f_height_m",
+    "measure.piv_slab_m",
+    "measure.piv_cell_m",
+    "measure.piv_min_samples",
+    "measure.avalanche_column_m",
+];
+
+/// The keys whose values differ between two scenarios' JSON, in key order, each with both
+/// values (`null`: absent).
+pub(crate) fn changed_keys(a: &str, b: &str) -> Result<Vec<(String, String, String)>, String> {
+    use serde_json::Value;
+    fn walk(path: &str, a: &Value, b: &Value, out: &mut Vec<(String, String, String)>) {
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(
+                        &p,
+                        x.get(k).unwrap_or(&Value::Null),
+                        y.get(k).unwrap_or(&Value::Null),
+                        out,
+                    );
+                }
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+                for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                    walk(&format!("{path}[{}]", i + 1), u, v, out);
+                }
+            }
+            _ if a != b => out.push((path.to_string(), a.to_string(), b.to_string())),
+            _ => {}
+        }
+    }
+    let parse = |t: &str| serde_json::from_str::<Value>(t).map_err(|e| format!("scenario: {e}"));
+    let mut out = Vec::new();
+    walk("", &parse(a)?, &parse(b)?, &mut out);
+    Ok(out)
+}
+
 /// The scenario as the checkpoint records it.
 pub(crate) fn fingerprint(spec: &SpreadSpec) -> Result<String, String> {
     serde_json::to_string(spec).map_err(|e| format!("scenario: {e}"))
 }
 
-/// Reads a checkpoint and checks that it belongs to `spec`.
-pub(crate) fn load(path: &Path, spec: &SpreadSpec) -> Result<Saved, String> {
+/// Reads a checkpoint and checks that it belongs to `spec`: the same scenario, or one whose
+/// changed keys may change at the checkpoint's phase (returned as "key: old -> new").
+pub(crate) fn load(path: &Path, spec: &SpreadSpec) -> Result<(Saved, Vec<String>), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let head = MAGIC.len() + 4;
     if bytes.len() < head || &bytes[..MAGIC.len()] != MAGIC {
@@ -80,13 +159,31 @@ pub(crate) fn load(path: &Path, spec: &SpreadSpec) -> Result<Saved, String> {
     }
     let saved: Saved = postcard::from_bytes(&bytes[head..])
         .map_err(|e| format!("{}: damaged spreading checkpoint: {e}", path.display()))?;
-    if saved.scenario_json != fingerprint(spec)? {
-        return Err(format!(
-            "{}: the checkpoint belongs to another scenario (preset, scale, seed or keys differ); resume with the flags and file that started the run",
-            path.display()
-        ));
+    let now = fingerprint(spec)?;
+    let mut applied = Vec::new();
+    if saved.scenario_json != now {
+        for (key, old, new) in changed_keys(&saved.scenario_json, &now)? {
+            let before_spread = saved.phase <= Phase::Settle;
+            let ok = CHANGEABLE.contains(&key.as_str())
+                || (before_spread && CHANGEABLE_BEFORE_SPREAD.contains(&key.as_str()));
+            if !ok {
+                let when = if CHANGEABLE_BEFORE_SPREAD.contains(&key.as_str()) {
+                    format!(
+                        "can change only while the checkpoint is in the settle phase (it is in {})",
+                        saved.phase.name()
+                    )
+                } else {
+                    "cannot change on resume".to_string()
+                };
+                return Err(format!(
+                    "{}: the checkpoint belongs to another scenario: key '{key}' is {old} there and {new} now, and {when}; resume with the scenario and flags that started the run, or start over",
+                    path.display()
+                ));
+            }
+            applied.push(format!("{key}: {old} -> {new}"));
+        }
     }
-    Ok(saved)
+    Ok((saved, applied))
 }
 
 /// Writes checkpoints at most every `every_wall_s` seconds.

@@ -273,7 +273,8 @@ pub struct RunState {
     /// Optional outputs.
     vtk_dir: Option<PathBuf>,
     render: Option<(PathBuf, usize)>,
-    /// The phase and step a resumed run goes on from.
+    /// The phase and step the run is at: where a resumed run goes on from, then where the
+    /// last [`RunState::advance`] left it.
     resume_at: Option<(Phase, u64)>,
     saver: Saver,
     clock: Clock,
@@ -285,7 +286,17 @@ pub struct RunState {
 pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunState, String> {
     let started = Instant::now();
     let mut resumed: Option<Saved> = match &opts.checkpoint {
-        Some(plan) if plan.resume => Some(resume::load(&plan.path, spec)?),
+        Some(plan) if plan.resume => {
+            let (saved, changed) = resume::load(&plan.path, spec)?;
+            if !changed.is_empty() {
+                eprintln!(
+                    "note: {}: resuming with changed keys: {}",
+                    plan.path.display(),
+                    changed.join("; ")
+                );
+            }
+            Some(saved)
+        }
         _ => None,
     };
     let saver = Saver::new(opts.checkpoint.clone(), resume::fingerprint(spec)?);
@@ -394,8 +405,15 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     }
     // the temporary walls, after the fixed ones, each acting over its window
     for (i, gate) in q.gates.iter().enumerate() {
-        let name = gate.name.clone().unwrap_or_else(|| format!("gate {}", i + 1));
-        let mat = if gate.material == "glass" { glass } else { steel };
+        let name = gate
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("gate {}", i + 1));
+        let mat = if gate.material == "glass" {
+            glass
+        } else {
+            steel
+        };
         let [on, off] = gate.active_s;
         b.wall(Wall::plane(&name, gate.point_m, gate.normal, mat).active_during(on, off));
     }
@@ -464,6 +482,17 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     let total_s = g.settle_time_s + spread_s + relax_s;
     let spread_steps = (spread_s / dt).ceil() as u64;
     let sample_every = ((g.sample_interval_s / dt).round() as u64).max(1);
+    let settle_steps = (g.settle_time_s / dt).ceil() as u64;
+    if let Some((Phase::Settle, k)) = resume_at {
+        if settle_steps < k {
+            return Err(format!(
+                "{}: the settle time {} s (the blade's start) ends before the checkpoint's step {k} of the settle phase ({} s); resume with a later one",
+                opts.checkpoint.as_ref().map(|p| p.path.display().to_string()).unwrap_or_default(),
+                g.settle_time_s,
+                k as f64 * dt
+            ));
+        }
+    }
     let layout = Layout {
         g,
         blade,
@@ -474,7 +503,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         dt,
         spread_s,
         relax_s,
-        settle_steps: (g.settle_time_s / dt).ceil() as u64,
+        settle_steps,
         spread_steps,
         relax_steps: (relax_s / dt).ceil() as u64,
         sample_every,
@@ -553,6 +582,8 @@ impl RunState {
                 self.checkpoint(phase, k)?;
             }
         }
+        // a later call goes on from here
+        self.resume_at = Some((phase, steps.max(self.first_step(phase, steps))));
         Ok(())
     }
 

@@ -5,7 +5,14 @@
 //! - a stainless base plate z = 0 and a stainless blade (a box of thickness `blade_thickness_m`
 //!   along x, across the whole width) whose lower edge sits at the layer thickness H (300 µm)
 //!   and which moves at `blade_speed_m_s` (50 mm/s) toward +x;
-//! - side walls of optical glass at y = 0 and y = W (the paper's set-up) or periodic sides;
+//! - side walls of optical glass at y = 0 and y = W (the paper's set-up), periodic sides or
+//!   none;
+//! - temporary plane walls (`[[process.gates]]`: a gate holding the heap, a plug), each acting
+//!   over its time window from the start of the run (the engine's wall window), and the
+//!   blade's start and stop times (`process.blade_start_s`, `blade_stop_s`);
+//! - the pile rained from the size and shape distributions, or read from a LAMMPS/LIGGGHTS
+//!   data file (`powder.particles`); one cohesion law (`powder.cohesion`: DMT, SJKR or off)
+//!   for every particle pair;
 //! - every wall with its Table 2 friction (particle–steel, particle–glass); restitution, rolling
 //!   friction and surface energy of the walls taken equal to the particle–particle values
 //!   (the paper gives only the wall friction: stated in the output);

@@ -311,7 +311,8 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         top: pile.top_m * 1.3 + 1e-3,
         width: g.width_m,
     };
-    let x_hi = x_front0 + g.travel_m + 3.0 * g.pile_length_m + 2e-3;
+    // (a pile read from a file may reach further than the insertion box would)
+    let x_hi = (x_front0 + g.travel_m + 3.0 * g.pile_length_m + 2e-3).max(pile.box_hi[0] + 1e-3);
     let z_hi = (pile.top_m + 1e-3).max(blade.top + 1e-3);
     let periodic = q.sides == Sides::Periodic;
     // open sides: the box reaches one width beyond each side (what leaves it is lost)

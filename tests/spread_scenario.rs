@@ -498,3 +498,20 @@ fn unknown_and_bad_gate_keys_are_one_line_exit_2() {
     assert_eq!(back, s);
     let _ = stdout_ok;
 }
+
+#[test]
+fn open_sides_build_no_side_walls() {
+    let d = common::fresh_scratch("spread-scenario-open");
+    let scn = tiny(&d, "open.toml", "");
+    let text = std::fs::read_to_string(&scn)
+        .unwrap()
+        .replace("[domain]", "[process]\nsides = \"none\"\n[domain]");
+    let spec = SpreadSpec::from_toml(&text, "open.toml").unwrap();
+    let st = set_up(&spec, insertion(&spec).unwrap(), &RunOptions::default()).unwrap();
+    let names: Vec<&str> = st.world.walls.iter().map(|w| w.name.as_str()).collect();
+    assert_eq!(names, ["plate", "blade"]);
+    let w = spec.geometry().width_m;
+    assert_eq!(st.layout.domain.lo[1], -w);
+    assert_eq!(st.layout.domain.hi[1], 2.0 * w);
+    assert!(st.layout.periodic_y.is_none());
+}

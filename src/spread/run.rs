@@ -583,8 +583,10 @@ impl RunState {
                 self.checkpoint(phase, k)?;
             }
         }
-        // a later call goes on from here
-        self.resume_at = Some((phase, steps.max(self.first_step(phase, steps))));
+        // a later call goes on from here (unless the run resumed in a later phase)
+        if !matches!(self.resume_at, Some((p, _)) if p > phase) {
+            self.resume_at = Some((phase, steps.max(self.first_step(phase, steps))));
+        }
         Ok(())
     }
 

@@ -985,10 +985,11 @@ impl SpreadSpec {
                 "key 'powder.size' must be \"ga\", \"prep\" or the path of a size CSV".into(),
             );
         }
-        for (k, v) in [("powder.oxide", &p.oxide)] {
-            if !["ga", "prep"].contains(&v.as_str()) {
-                return Err(format!("key '{k}' must be \"ga\" or \"prep\", got \"{v}\""));
-            }
+        if !["ga", "prep"].contains(&p.oxide.as_str()) {
+            return Err(format!(
+                "key 'powder.oxide' must be \"ga\" or \"prep\", got \"{}\"",
+                p.oxide
+            ));
         }
         if !["ga", "prep", "spheres"].contains(&p.shape.as_str()) && !p.shape.starts_with("file:") {
             return Err(format!(
@@ -1159,7 +1160,7 @@ impl SpreadSpec {
                 ));
             }
             let [on, off] = gate.active_s;
-            if on.is_nan() || off.is_nan() || on == f64::INFINITY || !(on < off) {
+            if on.is_nan() || off.is_nan() || on == f64::INFINITY || on >= off {
                 return Err(format!(
                     "key '{key}.active_s' must be [t_on_s, t_off_s] with t_on_s < t_off_s, got [{on}, {off}]"
                 ));

@@ -71,13 +71,15 @@ pub struct Args {
     /// Base seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Coarse grid points per candidate.
+    /// Coarse grid points per candidate (not used with `--simulator emulator`, which searches
+    /// its emulator over `--emulator-points` training strengths).
     #[arg(long, default_value_t = 9)]
     pub points: usize,
-    /// Refinement points per candidate around the current minimum, per round.
+    /// Refinement points per candidate around the current minimum, per round (not used with
+    /// `--simulator emulator`).
     #[arg(long, default_value_t = 6)]
     pub refine: usize,
-    /// Refinement rounds.
+    /// Refinement rounds (not used with `--simulator emulator`).
     #[arg(long, default_value_t = 2)]
     pub refine_rounds: usize,
     /// AICc by which the chosen effect must beat the declared model.

@@ -443,6 +443,9 @@ pub struct PowderSpec {
     /// distribution's elongated classes to this total (the others to the rest). Unset: the
     /// distribution's own (GA 0.69, PREP 0.08). Acts only where clumps are built.
     pub elongated_fraction: Option<f64>,
+    /// The mass a clump member shows the contact laws: `"exact"` (default: the contact point's
+    /// effective mass 1/(1/M + (r×n)ᵀI⁻¹(r×n))) or `"body"` (the clump's mass M, as LIGGGHTS).
+    pub clump_mass: dem::rigid::contact_mass::ClumpMass,
 }
 
 impl Default for PowderSpec {
@@ -466,6 +469,7 @@ impl Default for PowderSpec {
             friction_glass: 0.28,
             friction_steel: 0.31,
             elongated_fraction: None,
+            clump_mass: Default::default(),
         }
     }
 }

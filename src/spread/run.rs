@@ -421,6 +421,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     let cap = &spec.capillary;
     let mut model = dem::contact::ContactModel {
         cohesion_scaling: g.cohesion_scaling,
+        clump_mass: p.clump_mass,
         ..dem::contact::ContactModel::default()
     };
     match p.cohesion {

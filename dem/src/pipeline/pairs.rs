@@ -16,7 +16,7 @@ use crate::contact::{
 };
 use crate::neighbor::{Domain, NeighborList};
 use crate::particles::Spheres;
-use crate::rigid::contact_mass::MemberArm;
+use crate::rigid::contact_mass::{pair_effective_mass, MemberArm};
 use crate::vec3::{add, sub, Vec3};
 use rayon::prelude::*;
 
@@ -216,11 +216,14 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
         };
         let mut g = ContactGeometry::pair(d, rsq.sqrt(), side(i, ri), side(j, rj));
         if !self.arms.is_empty() {
-            let rot = at!(self.arms, i).rotational_inverse_mass(g.n)
-                + at!(self.arms, j).rotational_inverse_mass(g.n);
-            if rot > 0.0 {
-                g.m_eff = 1.0 / (1.0 / at!(self.mass, i) + 1.0 / at!(self.mass, j) + rot);
-            }
+            g.m_eff = pair_effective_mass(
+                &at!(self.arms, i),
+                &at!(self.arms, j),
+                at!(self.mass, i),
+                at!(self.mass, j),
+                g.n,
+                g.m_eff,
+            );
         }
         let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
         let c = &self.coeffs[ck];

@@ -101,10 +101,7 @@ impl WallCtx<'_> {
             },
         );
         if let Some(a) = self.arms.get(i) {
-            let rot = a.rotational_inverse_mass(g.n);
-            if rot > 0.0 {
-                g.m_eff = 1.0 / (1.0 / self.mass[i] + rot);
-            }
+            g.m_eff = crate::rigid::contact_mass::wall_effective_mass(a, self.mass[i], g.n);
         }
         let pc = &self.coeffs[p.material[i] as usize * self.nm + wall.material as usize];
         let bodies = PairBodies {

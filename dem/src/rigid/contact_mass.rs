@@ -10,7 +10,7 @@
 //! centre: the contact point lies on the member along n, so its part along n drops out of
 //! r × n.
 
-use super::clumps::{clump_of, Clumps};
+use super::clumps::Clumps;
 use super::{cross, Vec3};
 use crate::neighbor::Domain;
 
@@ -49,19 +49,46 @@ impl MemberArm {
     }
 }
 
+/// The effective mass of a pair whose bodies show the contact laws masses `m_a` and `m_b` (kg)
+/// and levers `a` and `b`, along `n`: 1/(1/m_a + 1/m_b + rotational parts), or `m_eff` (the
+/// builder's m_a m_b/(m_a + m_b)) when neither lever turns its body.
+#[inline(always)]
+pub fn pair_effective_mass(
+    a: &MemberArm,
+    b: &MemberArm,
+    m_a: f64,
+    m_b: f64,
+    n: Vec3,
+    m_eff: f64,
+) -> f64 {
+    let rot = a.rotational_inverse_mass(n) + b.rotational_inverse_mass(n);
+    if rot > 0.0 {
+        1.0 / (1.0 / m_a + 1.0 / m_b + rot)
+    } else {
+        m_eff
+    }
+}
+
+/// The effective mass of a body of contact mass `m` (kg) and lever `a` against a wall, along
+/// `n`: 1/(1/m + rotational part), or `m` when the lever does not turn the body.
+#[inline(always)]
+pub fn wall_effective_mass(a: &MemberArm, m: f64, n: Vec3) -> f64 {
+    let rot = a.rotational_inverse_mass(n);
+    if rot > 0.0 {
+        1.0 / (1.0 / m + rot)
+    } else {
+        m
+    }
+}
+
 /// Fills `out` with every sphere's [`MemberArm`] (zero for plain spheres) from the clumps'
-/// present positions and orientations; `body` and `x` are the spheres' body tags and centres.
-pub fn fill_member_arms(
-    out: &mut Vec<MemberArm>,
-    clumps: &Clumps,
-    body: &[u32],
-    x: &[Vec3],
-    domain: &Domain,
-) {
+/// present positions and orientations; `x` are the spheres' centres. Allocates only when the
+/// number of spheres grows.
+pub fn fill_member_arms(out: &mut Vec<MemberArm>, clumps: &Clumps, x: &[Vec3], domain: &Domain) {
     out.clear();
     out.resize(x.len(), MemberArm::default());
-    let mut tensors = Vec::with_capacity(clumps.state.len());
-    for b in &clumps.state {
+    const IDX: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+    for (c, b) in clumps.state.iter().enumerate() {
         // I⁻¹_world = R diag(1/I) Rᵀ, R's columns the body axes in the world frame
         let axes = [
             b.orientation.rotate([1.0, 0.0, 0.0]),
@@ -69,15 +96,11 @@ pub fn fill_member_arms(
             b.orientation.rotate([0.0, 0.0, 1.0]),
         ];
         let mut t = [0.0; 6];
-        let idx = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
-        for (k, &(a, c)) in idx.iter().enumerate() {
-            t[k] = (0..3).map(|m| axes[m][a] * axes[m][c] / b.inertia[m]).sum();
+        for (k, &(i, j)) in IDX.iter().enumerate() {
+            t[k] = (0..3).map(|m| axes[m][i] * axes[m][j] / b.inertia[m]).sum();
         }
-        tensors.push(t);
-    }
-    for (p, (&bt, &xp)) in body.iter().zip(x).enumerate() {
-        if let Some(c) = clump_of(bt) {
-            let (Some(b), Some(&t)) = (clumps.state.get(c), tensors.get(c)) else {
+        for &p in &clumps.member[clumps.members(c)] {
+            let Some((slot, &xp)) = out.get_mut(p as usize).zip(x.get(p as usize)) else {
                 continue;
             };
             let mut arm = [
@@ -86,7 +109,7 @@ pub fn fill_member_arms(
                 xp[2] - b.position[2],
             ];
             domain.min_image(&mut arm);
-            out[p] = MemberArm {
+            *slot = MemberArm {
                 arm,
                 inv_inertia: t,
             };
@@ -106,6 +129,8 @@ mod tests {
         let b = BodyState::at_rest([1e-4, 2e-4, -3e-4], q, 2e-9, [3e-19, 5e-19, 7e-19]);
         let mut clumps = Clumps::default();
         clumps.state.push(b);
+        clumps.start = vec![0, 1];
+        clumps.member = vec![0];
         let x = [[1.4e-4, 1.7e-4, -2.6e-4]];
         let domain = Domain {
             lo: [-1e-3; 3],
@@ -113,13 +138,7 @@ mod tests {
             periodic: [false; 3],
         };
         let mut arms = Vec::new();
-        fill_member_arms(
-            &mut arms,
-            &clumps,
-            &[super::super::clumps::MEMBER],
-            &x,
-            &domain,
-        );
+        fill_member_arms(&mut arms, &clumps, &x, &domain);
         for n in [[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.48, -0.6, 0.64]] {
             let arm = arms[0].arm;
             let want = b.inverse_mass_along(arm, n) - 1.0 / b.mass;

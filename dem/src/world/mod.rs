@@ -211,12 +211,10 @@ impl World {
             self.member_arms.clear();
             return;
         }
-        let s = &self.spheres;
         crate::rigid::contact_mass::fill_member_arms(
             &mut self.member_arms,
             &self.clumps,
-            &s.body,
-            &s.x,
+            &self.spheres.x,
             &self.domain,
         );
     }

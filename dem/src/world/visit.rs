@@ -75,10 +75,8 @@ impl World {
         };
         let mut g = ContactGeometry::pair(d, r, side(i), side(j));
         if let (Some(a), Some(b)) = (self.member_arms.get(i), self.member_arms.get(j)) {
-            let rot = a.rotational_inverse_mass(g.n) + b.rotational_inverse_mass(g.n);
-            if rot > 0.0 {
-                g.m_eff = 1.0 / (1.0 / self.contact_mass[i] + 1.0 / self.contact_mass[j] + rot);
-            }
+            let (mi, mj) = (self.contact_mass[i], self.contact_mass[j]);
+            g.m_eff = crate::rigid::contact_mass::pair_effective_mass(a, b, mi, mj, g.n, g.m_eff);
         }
         Some(g)
     }

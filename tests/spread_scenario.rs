@@ -1,14 +1,17 @@
 //! Spreading set-ups written in one scenario file: a temporary gate holding the heap and removed
 //! mid-run (it acts before its removal and not after; a checkpoint before the removal resumes
 //! bit-identically across it), the blade's start time, particles read from a LAMMPS data file,
-//! a size CSV, the cohesion law, and the refusals: a changed key on resume, an unknown key, a
+//! a size CSV, the cohesion law and each wall pair's own cohesion and bridges, the particle data
+//! file at the end of each phase, and the refusals: a changed key on resume, an unknown key, a
 //! bad particle file (one line, exit 2).
 
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use tribospread::spread::run::{insertion, set_up};
-use tribospread::spread::{report, run_with, CheckpointPlan, Phase, RunOptions, SpreadSpec};
+use tribospread::spread::{
+    data_files, report, run_with, CheckpointPlan, Phase, RunOptions, SpreadSpec,
+};
 
 mod common;
 use common::{fails_with, stdout_ok};
@@ -514,4 +517,129 @@ fn open_sides_build_no_side_walls() {
     assert_eq!(st.layout.domain.lo[1], -w);
     assert_eq!(st.layout.domain.hi[1], 2.0 * w);
     assert!(st.layout.periodic_y.is_none());
+}
+
+#[test]
+fn each_wall_pair_takes_its_own_cohesion_and_bridges() {
+    let d = common::fresh_scratch("spread-scenario-pairs");
+    // particle-particle DMT, the steel pairs SJKR, the glass pairs DMT at their own surface
+    // energy; bridges at 20 deg between particles, at 50 deg on glass, none on steel
+    let scn = tiny(
+        &d,
+        "pairs.toml",
+        "[capillary]\nrelative_humidity = 0.4\ncontact_angle_deg = 20\n\
+         contact_angle_glass_deg = 50\nbridges_steel = false\n",
+    );
+    let text = std::fs::read_to_string(&scn).unwrap().replace(
+        "shape = \"spheres\"\n",
+        "shape = \"spheres\"\ncohesion_steel = \"sjkr\"\n\
+         cohesion_energy_density_steel_j_m3 = 3e5\nsurface_energy_glass_j_m2 = 2e-3\n",
+    );
+    let spec = SpreadSpec::from_toml(&text, "pairs.toml").unwrap();
+    let st = set_up(&spec, insertion(&spec).unwrap(), &RunOptions::default()).unwrap();
+    let w = &st.world;
+    // the materials as the set-up builds them: powder, steel, glass
+    let (pp, ps, pg) = (w.coeffs(0, 0), w.coeffs(0, 1), w.coeffs(0, 2));
+    let gamma = spec.powder.surface_energy_j_m2;
+    let factor = pp.cohesion_factor;
+    assert!((pp.surface_energy - gamma * factor).abs() <= 1e-15 * gamma);
+    assert_eq!(ps.surface_energy, 0.0, "SJKR on steel: no DMT there");
+    assert!(
+        (pg.surface_energy - 2e-3 * pg.cohesion_factor).abs() < 1e-15,
+        "glass: its own γ, scaled: {}",
+        pg.surface_energy
+    );
+    let sj = w.model.extra.sjkr.as_ref().expect("the SJKR term");
+    assert_eq!(sj.energy_density(ps), 3e5);
+    assert_eq!(sj.energy_density(pp), 0.0);
+    assert_eq!(sj.energy_density(pg), 0.0);
+    let cap = w
+        .model
+        .extra
+        .capillary
+        .as_ref()
+        .expect("the capillary term");
+    let deg = |c| cap.angle(c).map(f64::to_degrees);
+    assert!((deg(pp).unwrap() - 20.0).abs() < 1e-12);
+    assert!((deg(pg).unwrap() - 50.0).abs() < 1e-12);
+    assert_eq!(deg(ps), None);
+    // the summary names each pair's law
+    let notes = st.notes();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("sjkr on the particle-steel pairs")),
+        "{notes:?}"
+    );
+    assert!(notes
+        .iter()
+        .any(|n| n.contains("no capillary bridges between particles and steel")));
+    // a parameter of a law the pair does not use, or a law without its parameter, is refused
+    // naming the key
+    for (t, key) in [
+        (
+            "[powder]\ncohesion_steel = \"sjkr\"\nsurface_energy_steel_j_m2 = 1e-3\ncohesion_energy_density_steel_j_m3 = 1e5\n",
+            "powder.surface_energy_steel_j_m2",
+        ),
+        (
+            "[powder]\ncohesion_energy_density_glass_j_m3 = 1e5\n",
+            "powder.cohesion_energy_density_glass_j_m3",
+        ),
+        (
+            "[powder]\ncohesion_glass = \"sjkr\"\n",
+            "powder.cohesion_energy_density_glass_j_m3",
+        ),
+        ("[capillary]\ncontact_angle_steel_deg = 95\n", "capillary.contact_angle_steel_deg"),
+    ] {
+        let e = SpreadSpec::from_toml(t, "c.toml").unwrap_err().0;
+        assert!(e.starts_with("c.toml") && e.contains(key), "{e}");
+    }
+}
+
+#[test]
+fn each_phase_ends_in_a_data_file_that_reads_back_as_the_state() {
+    let d = common::fresh_scratch("spread-scenario-data-files");
+    let scn = tiny(&d, "data.toml", "");
+    let spec = SpreadSpec::from_file(&scn).unwrap();
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let opts = RunOptions {
+        data_dir: Some(out.clone()),
+        ..RunOptions::default()
+    };
+    let mut st = set_up(&spec, insertion(&spec).unwrap(), &opts).unwrap();
+    let same = |file: &str, w: &dem::prelude::World| {
+        let f = dem::lammps_data::read(&out.join(file)).unwrap();
+        assert_eq!(f.atoms.len(), w.spheres.len(), "{file}");
+        for a in &f.atoms {
+            let i = w.spheres.id.iter().position(|&id| id == a.id).unwrap();
+            assert_eq!(a.x, w.spheres.x[i], "{file}: position of {}", a.id);
+            assert_eq!(a.v, w.spheres.v[i], "{file}: velocity of {}", a.id);
+            assert_eq!(a.omega, w.spheres.omega[i], "{file}: spin of {}", a.id);
+            assert_eq!(a.radius, w.spheres.radius[i], "{file}: radius of {}", a.id);
+        }
+    };
+    st.settle(&mut |_| {}).unwrap();
+    same(data_files::SETTLED, &st.world);
+    st.spread(&mut |_| {}).unwrap();
+    same(data_files::SPREAD, &st.world);
+    st.relax(&mut |_| {}).unwrap();
+    st.measure(&mut |_| {}).unwrap();
+    same(data_files::FINAL, &st.world);
+    // the settled pile is the pile of another scenario of the same set-up
+    let again = write(
+        &d,
+        "again.toml",
+        &std::fs::read_to_string(&scn)
+            .unwrap()
+            .replace("pile_particles = 60\n", "")
+            .replace(
+                "shape = \"spheres\"\n",
+                "shape = \"spheres\"\nparticles = \"out/settled.data\"\n",
+            ),
+    );
+    let spec2 = SpreadSpec::from_file(&again).unwrap();
+    let pile = insertion(&spec2).unwrap();
+    let f = dem::lammps_data::read(&out.join("settled.data")).unwrap();
+    assert_eq!(pile.atoms.len(), f.atoms.len());
 }

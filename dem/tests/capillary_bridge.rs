@@ -7,7 +7,7 @@
 //! S = (s/2)√(R/V), R = 2R*; rupture (1 + θ/2)(V^(1/3) + 0.1 V^(2/3)/R); Kelvin volume
 //! V = 4π R* r_K² cos²θ with r_K = λ_K/ln(1/RH).
 
-use dem::contact::capillary::Capillary;
+use dem::contact::capillary::{Capillary, PairBridge};
 use dem::prelude::*;
 use std::f64::consts::PI;
 
@@ -54,15 +54,20 @@ fn model(cap: Option<Capillary>) -> ContactModel {
 
 /// Willett's force and rupture gap for effective radius `r_eff`, computed from the formulas.
 fn willett(r_eff: f64, gap: f64) -> f64 {
+    willett_at(THETA, r_eff, gap)
+}
+
+/// [`willett`] at contact angle `theta` (rad).
+fn willett_at(theta: f64, r_eff: f64, gap: f64) -> f64 {
     let rk = LAMBDA_K / (1.0 / RH).ln();
-    let v = 4.0 * PI * r_eff * rk * rk * THETA.cos().powi(2);
+    let v = 4.0 * PI * r_eff * rk * rk * theta.cos().powi(2);
     let r = 2.0 * r_eff;
-    let s_rup = (1.0 + THETA / 2.0) * (v.cbrt() + 0.1 * v.powf(2.0 / 3.0) / r);
+    let s_rup = (1.0 + theta / 2.0) * (v.cbrt() + 0.1 * v.powf(2.0 / 3.0) / r);
     if gap > s_rup {
         return 0.0;
     }
     let s = 0.5 * gap * (r / v).sqrt();
-    2.0 * PI * r * GAMMA * THETA.cos() / (1.0 + 2.1 * s + 10.0 * s * s)
+    2.0 * PI * r * GAMMA * theta.cos() / (1.0 + 2.1 * s + 10.0 * s * s)
 }
 
 fn rupture_gap(r_eff: f64) -> f64 {
@@ -300,4 +305,59 @@ fn a_stretched_bridge_survives_a_checkpoint() {
     };
     assert!(f(&w) < 0.0, "no bridge force at s_rup/2: {}", f(&w));
     assert_eq!(f(&w), f(&restored));
+}
+
+/// A sphere touched to a plate of a second material and pulled to `gap`: the normal force on it
+/// (+ = repulsive) with the sphere–plate pair's bridges set to `bridge`, N.
+fn plate_pair_force(bridge: PairBridge, gap: f64) -> f64 {
+    let dom = Domain {
+        lo: [-1e-3; 3],
+        hi: [1e-3; 3],
+        periodic: [false; 3],
+    };
+    let mut b = WorldBuilder::new(dom);
+    let m = b.material(heavy());
+    let plate = b.material(Material::new("plate", 7970.0e6, 193e9, 0.265).softened(5e6));
+    let mut cap = capillary(0.0);
+    cap.set_pair(2, m, plate, bridge);
+    b.default_pair(props())
+        .model(model(Some(cap)))
+        .gravity([0.0; 3])
+        .dt(Some(1e-6));
+    b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], plate));
+    b.sphere(m, [0.0, 0.0, R - 10e-9], R);
+    let mut w = b.build().unwrap();
+    w.step().unwrap();
+    w.spheres.x[0] = [0.0, 0.0, R + gap];
+    w.spheres.v[0] = [0.0; 3];
+    w.step().unwrap();
+    w.spheres.force[0][2]
+}
+
+#[test]
+fn a_material_pair_has_its_own_contact_angle_or_no_bridges() {
+    let gap = 5e-9;
+    // the pair's own angle: Willett's force at that angle, not at the term's
+    let theta2 = 1.0;
+    let f = plate_pair_force(PairBridge::Angle(theta2), gap);
+    let want = -willett_at(theta2, R, gap);
+    assert!(
+        ((f - want) / want).abs() < 1e-3,
+        "force {f} N against Willett at {theta2} rad {want} N"
+    );
+    assert!(
+        ((f + willett(R, gap)) / willett(R, gap)).abs() > 0.1,
+        "the pair's angle changes the force"
+    );
+    // the default: the term's angle
+    let f0 = plate_pair_force(PairBridge::Default, gap);
+    let want0 = -willett(R, gap);
+    assert!(((f0 - want0) / want0).abs() < 1e-3, "{f0} against {want0}");
+    // no bridges between these materials: no force after the contact at all
+    assert_eq!(plate_pair_force(PairBridge::Off, gap), 0.0);
+    // a bad angle is refused naming the table
+    let mut bad = capillary(0.0);
+    bad.set_pair(2, 0, 1, PairBridge::Angle(2.0));
+    let e = bad.validate().unwrap_err();
+    assert!(e.contains("pair's contact angle"), "{e}");
 }

@@ -43,7 +43,7 @@ pub struct Args {
     /// Random seed of the insertion.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Folder for summary.json, CSV series, PNG pictures and VTK frames.
+    /// Folder for summary.json, CSV series, PNG pictures, VTK frames and the particles at the end of each phase (settled.data, spread.data, final.data: LAMMPS/LIGGGHTS read_data).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the JSON summary on stdout.
@@ -249,12 +249,16 @@ pub fn run(a: Args) -> CliResult {
     if let (Some(dir), false) = (&dump_dir, a.resume) {
         spread::dumps::clear(dir).map_err(CliError::input)?;
     }
+    if let (Some(dir), false) = (&a.out, a.resume) {
+        spread::data_files::clear(dir).map_err(CliError::input)?;
+    }
     let opts = spread::RunOptions {
         vtk_dir: a.out.clone(),
         render_dir: a.render_frames.clone(),
         render_count: a.render_count,
         checkpoint,
         dump_dir,
+        data_dir: a.out.clone(),
     };
     let outcome = spread::run_with(&spec, &opts, &mut on_progress);
     if let Some(b) = &bar {

@@ -215,6 +215,16 @@ pub struct CapillarySpec {
     pub contact_angle_deg: f64,
     /// Asperity gap added to the surface gap, m, admissible [0, 1e-6], default 0 (smooth).
     pub asperity_m: f64,
+    /// Contact angle of the particle–steel bridges (plate, blade, steel gates), degrees, [0,
+    /// 85]; unset = `contact_angle_deg`.
+    pub contact_angle_steel_deg: Option<f64>,
+    /// Contact angle of the particle–glass bridges (side walls, glass gates), degrees, [0, 85];
+    /// unset = `contact_angle_deg`.
+    pub contact_angle_glass_deg: Option<f64>,
+    /// Whether bridges form between particles and steel (default true).
+    pub bridges_steel: bool,
+    /// Whether bridges form between particles and glass (default true).
+    pub bridges_glass: bool,
 }
 
 impl Default for CapillarySpec {
@@ -223,7 +233,30 @@ impl Default for CapillarySpec {
             relative_humidity: 0.0,
             contact_angle_deg: 0.0,
             asperity_m: 0.0,
+            contact_angle_steel_deg: None,
+            contact_angle_glass_deg: None,
+            bridges_steel: true,
+            bridges_glass: true,
         }
+    }
+}
+
+impl CapillarySpec {
+    /// The contact angle of the bridges against `surface` (degrees), or None when the pair
+    /// forms none.
+    pub fn angle_deg(&self, surface: Surface) -> Option<f64> {
+        let (on, angle) = match surface {
+            Surface::Steel => (self.bridges_steel, self.contact_angle_steel_deg),
+            Surface::Glass => (self.bridges_glass, self.contact_angle_glass_deg),
+        };
+        on.then(|| angle.unwrap_or(self.contact_angle_deg))
+    }
+
+    /// True when a wall pair's bridges differ from the particle–particle ones.
+    pub fn has_pair_bridges(&self) -> bool {
+        Surface::ALL
+            .iter()
+            .any(|s| self.angle_deg(*s) != Some(self.contact_angle_deg))
     }
 }
 
@@ -382,6 +415,39 @@ impl CohesionLaw {
     }
 }
 
+/// The surfaces a particle meets besides other particles: the material of a wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Surface {
+    /// Stainless steel: the plate, the blade, steel gates.
+    Steel,
+    /// Optical glass: the side walls, glass gates.
+    Glass,
+}
+
+impl Surface {
+    /// Both, in the order the reports list them.
+    pub const ALL: [Surface; 2] = [Surface::Steel, Surface::Glass];
+
+    /// The name in keys (`cohesion_steel`, `contact_angle_glass_deg`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Surface::Steel => "steel",
+            Surface::Glass => "glass",
+        }
+    }
+}
+
+/// The cohesion of one material pair as the scenario resolves it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairCohesion {
+    /// The law.
+    pub law: CohesionLaw,
+    /// DMT surface energy γ (J/m², before the cohesion scaling); 0 unless the law is DMT.
+    pub surface_energy_j_m2: f64,
+    /// SJKR k_c (J/m³); 0 unless the law is SJKR.
+    pub energy_density_j_m3: f64,
+}
+
 /// The basis of a tabulated size distribution's cumulative fraction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -415,8 +481,27 @@ pub struct PowderSpec {
     pub particles: Option<String>,
     /// Cohesion law of every particle pair: `"dmt"` (default), `"sjkr"` or `"off"`.
     pub cohesion: CohesionLaw,
-    /// SJKR cohesion energy density k_c (J/m³), with `cohesion = "sjkr"` (and only then).
+    /// SJKR cohesion energy density k_c (J/m³), with `cohesion = "sjkr"` on some pair (and
+    /// only then): every SJKR pair without its own k_c.
     pub cohesion_energy_density_j_m3: Option<f64>,
+    /// Cohesion law of the particle–stainless steel pairs (the plate, the blade, steel gates):
+    /// `"dmt"`, `"sjkr"` or `"off"`; unset = `cohesion`.
+    pub cohesion_steel: Option<CohesionLaw>,
+    /// Cohesion law of the particle–glass pairs (glass side walls, glass gates); unset =
+    /// `cohesion`.
+    pub cohesion_glass: Option<CohesionLaw>,
+    /// DMT surface energy of the particle–steel pairs (J/m²), with their law DMT; unset =
+    /// `surface_energy_j_m2`.
+    pub surface_energy_steel_j_m2: Option<f64>,
+    /// DMT surface energy of the particle–glass pairs (J/m²), with their law DMT; unset =
+    /// `surface_energy_j_m2`.
+    pub surface_energy_glass_j_m2: Option<f64>,
+    /// SJKR k_c of the particle–steel pairs (J/m³), with their law SJKR; unset =
+    /// `cohesion_energy_density_j_m3`.
+    pub cohesion_energy_density_steel_j_m3: Option<f64>,
+    /// SJKR k_c of the particle–glass pairs (J/m³), with their law SJKR; unset =
+    /// `cohesion_energy_density_j_m3`.
+    pub cohesion_energy_density_glass_j_m3: Option<f64>,
     /// Shape distribution: `ga`, `prep` (multi-sphere clumps) or `spheres`.
     pub shape: String,
     /// Oxide data for electrostatics: a powder of `data/oxide.toml` (`ga`, `prep`).
@@ -448,6 +533,46 @@ pub struct PowderSpec {
     pub clump_mass: dem::rigid::contact_mass::ClumpMass,
 }
 
+impl PowderSpec {
+    /// The cohesion of the particle–particle pairs (`None`) or of the particles against a
+    /// surface: the pair's own keys where set, the powder's otherwise.
+    pub fn pair_cohesion(&self, surface: Option<Surface>) -> PairCohesion {
+        let (law, gamma, k) = match surface {
+            None => (self.cohesion, None, None),
+            Some(Surface::Steel) => (
+                self.cohesion_steel.unwrap_or(self.cohesion),
+                self.surface_energy_steel_j_m2,
+                self.cohesion_energy_density_steel_j_m3,
+            ),
+            Some(Surface::Glass) => (
+                self.cohesion_glass.unwrap_or(self.cohesion),
+                self.surface_energy_glass_j_m2,
+                self.cohesion_energy_density_glass_j_m3,
+            ),
+        };
+        PairCohesion {
+            law,
+            surface_energy_j_m2: match law {
+                CohesionLaw::Dmt => gamma.unwrap_or(self.surface_energy_j_m2),
+                _ => 0.0,
+            },
+            energy_density_j_m3: match law {
+                CohesionLaw::Sjkr => k.or(self.cohesion_energy_density_j_m3).unwrap_or(0.0),
+                _ => 0.0,
+            },
+        }
+    }
+
+    /// True when a pair's cohesion differs from the particle–particle one (a wall's own law,
+    /// γ or k_c).
+    pub fn has_pair_cohesion(&self) -> bool {
+        let pp = self.pair_cohesion(None);
+        Surface::ALL
+            .iter()
+            .any(|s| self.pair_cohesion(Some(*s)) != pp)
+    }
+}
+
 impl Default for PowderSpec {
     /// PREP SUS304, the paper's Table 2.
     fn default() -> Self {
@@ -457,6 +582,12 @@ impl Default for PowderSpec {
             particles: None,
             cohesion: CohesionLaw::Dmt,
             cohesion_energy_density_j_m3: None,
+            cohesion_steel: None,
+            cohesion_glass: None,
+            surface_energy_steel_j_m2: None,
+            surface_energy_glass_j_m2: None,
+            cohesion_energy_density_steel_j_m3: None,
+            cohesion_energy_density_glass_j_m3: None,
             shape: "prep".into(),
             oxide: "prep".into(),
             density_kg_m3: 7970.0,
@@ -1089,6 +1220,18 @@ impl SpreadSpec {
             85.0,
         )?;
         range("capillary.asperity_m", Some(cap.asperity_m), 0.0, 1e-6)?;
+        range(
+            "capillary.contact_angle_steel_deg",
+            cap.contact_angle_steel_deg,
+            0.0,
+            85.0,
+        )?;
+        range(
+            "capillary.contact_angle_glass_deg",
+            cap.contact_angle_glass_deg,
+            0.0,
+            85.0,
+        )?;
         pos("process.blade_speed_m_s", q.blade_speed_m_s)?;
         pos("process.gap_m", q.gap_m)?;
         pos("process.blade_thickness_m", q.blade_thickness_m)?;
@@ -1104,19 +1247,90 @@ impl SpreadSpec {
                 return Err(format!("key '{k}' must be in [0, 0.5), got {v}"));
             }
         }
-        if p.cohesion == CohesionLaw::Sjkr {
-            match p.cohesion_energy_density_j_m3 {
-                Some(k) if k.is_finite() && k >= 0.0 => {}
-                Some(k) => {
-                    return Err(format!(
-                        "key 'powder.cohesion_energy_density_j_m3' must be >= 0 J/m3, got {k}"
-                    ))
+        // every pair's cohesion: its law's parameter present and admissible, no parameter
+        // for a law the pair does not use
+        let k_ok = |key: &str, k: f64| {
+            if k.is_finite() && k >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("key '{key}' must be >= 0 J/m3, got {k}"))
+            }
+        };
+        let mut powder_k_used = false;
+        for surface in [None, Some(Surface::Steel), Some(Surface::Glass)] {
+            let (law, law_key, gamma, gamma_key, k, k_key) = match surface {
+                None => (
+                    p.cohesion,
+                    "powder.cohesion".to_string(),
+                    None,
+                    String::new(),
+                    None,
+                    String::new(),
+                ),
+                Some(s) => {
+                    let n = s.name();
+                    let (law, gamma, k) = match s {
+                        Surface::Steel => (
+                            p.cohesion_steel,
+                            p.surface_energy_steel_j_m2,
+                            p.cohesion_energy_density_steel_j_m3,
+                        ),
+                        Surface::Glass => (
+                            p.cohesion_glass,
+                            p.surface_energy_glass_j_m2,
+                            p.cohesion_energy_density_glass_j_m3,
+                        ),
+                    };
+                    (
+                        law.unwrap_or(p.cohesion),
+                        if law.is_some() {
+                            format!("powder.cohesion_{n}")
+                        } else {
+                            "powder.cohesion".to_string()
+                        },
+                        gamma,
+                        format!("powder.surface_energy_{n}_j_m2"),
+                        k,
+                        format!("powder.cohesion_energy_density_{n}_j_m3"),
+                    )
                 }
-                None => {
-                    return Err("key 'powder.cohesion = \"sjkr\"' needs 'powder.cohesion_energy_density_j_m3' (J/m3)".into())
+            };
+            if let Some(g) = gamma {
+                nonneg(&gamma_key, g)?;
+                if law != CohesionLaw::Dmt {
+                    return Err(format!(
+                        "key '{gamma_key}' needs {law_key} = \"dmt\" (it is \"{}\")",
+                        law.name()
+                    ));
                 }
             }
-        } else if p.cohesion_energy_density_j_m3.is_some() {
+            if let Some(k) = k {
+                k_ok(&k_key, k)?;
+                if law != CohesionLaw::Sjkr {
+                    return Err(format!(
+                        "key '{k_key}' needs {law_key} = \"sjkr\" (it is \"{}\")",
+                        law.name()
+                    ));
+                }
+            }
+            if law == CohesionLaw::Sjkr && k.is_none() {
+                powder_k_used = true;
+                match p.cohesion_energy_density_j_m3 {
+                    Some(k) => k_ok("powder.cohesion_energy_density_j_m3", k)?,
+                    None => {
+                        return Err(format!(
+                            "key '{law_key} = \"sjkr\"' needs 'powder.cohesion_energy_density_j_m3' (J/m3){}",
+                            if surface.is_some() && law_key != "powder.cohesion" {
+                                format!(" or '{k_key}'")
+                            } else {
+                                String::new()
+                            }
+                        ))
+                    }
+                }
+            }
+        }
+        if !powder_k_used && p.cohesion_energy_density_j_m3.is_some() {
             return Err(format!(
                 "key 'powder.cohesion_energy_density_j_m3' needs powder.cohesion = \"sjkr\" (it is \"{}\")",
                 p.cohesion.name()

@@ -69,6 +69,34 @@ pub fn refuse(spec: &SpreadSpec) -> Result<(), String> {
             "capillary bridges are not a LAMMPS granular law (set it to 0 to export)",
         );
     }
+    let p = &spec.powder;
+    for (key, set) in [
+        ("powder.cohesion_steel", p.cohesion_steel.is_some()),
+        ("powder.cohesion_glass", p.cohesion_glass.is_some()),
+        (
+            "powder.surface_energy_steel_j_m2",
+            p.surface_energy_steel_j_m2.is_some(),
+        ),
+        (
+            "powder.surface_energy_glass_j_m2",
+            p.surface_energy_glass_j_m2.is_some(),
+        ),
+        (
+            "powder.cohesion_energy_density_steel_j_m3",
+            p.cohesion_energy_density_steel_j_m3.is_some(),
+        ),
+        (
+            "powder.cohesion_energy_density_glass_j_m3",
+            p.cohesion_energy_density_glass_j_m3.is_some(),
+        ),
+    ] {
+        if set {
+            return no(
+                key,
+                "a wall pair's own cohesion is not written into the deck (every pair takes the particle-particle law there; remove the key to export)",
+            );
+        }
+    }
     if spec.powder.cohesion == CohesionLaw::Sjkr {
         return no(
             "powder.cohesion",

@@ -59,6 +59,7 @@
 //! and the measure phase above, fed from the snapshots.
 
 pub mod config;
+pub mod data_files;
 pub mod dumps;
 pub mod electrostatics;
 pub mod export;
@@ -291,6 +292,8 @@ pub struct RunOptions {
     /// Folder for the particle and pair-force dumps that `tribospread measure` reads
     /// ([`dumps`]).
     pub dump_dir: Option<PathBuf>,
+    /// Folder for the particle data files at the end of each phase ([`data_files`]).
+    pub data_dir: Option<PathBuf>,
 }
 
 /// Runs the scenario. `out` receives VTK frames when given; `progress` is called about every

@@ -87,10 +87,16 @@ pub fn sample_sizes(
     Ok((d, source))
 }
 
+/// The overlap with a wall, as a fraction of the radius, that a sphere read from a file may have:
+/// a pile settled at a softened modulus rests on the plate, the blade and the sides with
+/// overlaps of a few per cent of the radius.
+pub const RESTING_OVERLAP: f64 = 0.1;
+
 /// Spheres read from a LAMMPS/LIGGGHTS data file (`dem::lammps_data`), checked against the
 /// set-up: every sphere of density `density` (kg/m³), inside the width in y (between glass
 /// sides the whole sphere, with periodic sides its centre, open sides anywhere), above the
-/// plate and ahead of the blade's front face `x_front` (m).
+/// plate and ahead of the blade's front face `x_front` (m), each up to a resting overlap of
+/// [`RESTING_OVERLAP`] radius.
 pub fn read_particles(
     path: &str,
     density: f64,
@@ -128,16 +134,20 @@ pub fn read_particles(
                 a.density
             ));
         }
-        if a.x[2] - a.radius < 0.0 {
-            return Err(format!("{at}: below the plate z = 0"));
-        }
-        if a.x[0] - a.radius < x_front {
+        // a resting contact with a wall (a settled pile written by a run) overlaps it a little
+        let r_wall = (1.0 - RESTING_OVERLAP) * a.radius;
+        if a.x[2] - r_wall < 0.0 {
             return Err(format!(
-                "{at}: not ahead of the blade's front face x = {x_front:.4e} m"
+                "{at}: below the plate z = 0 (or overlapping it by more than {RESTING_OVERLAP} radius)"
+            ));
+        }
+        if a.x[0] - r_wall < x_front {
+            return Err(format!(
+                "{at}: not ahead of the blade's front face x = {x_front:.4e} m (overlapping it by more than {RESTING_OVERLAP} radius)"
             ));
         }
         let r_in = match sides {
-            super::Sides::Glass => a.radius,
+            super::Sides::Glass => r_wall,
             super::Sides::Periodic => 0.0,
             super::Sides::None => f64::NEG_INFINITY,
         };

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
+use super::config::Surface;
 use super::plot::{self, SideFrame};
 use super::SpreadResult;
 
@@ -77,6 +78,8 @@ pub fn summary(r: &SpreadResult) -> Value {
             "relative_humidity": s.capillary.relative_humidity,
             "contact_angle_deg": s.capillary.contact_angle_deg,
             "asperity_m": s.capillary.asperity_m,
+            "contact_angle_particle_steel_deg": s.capillary.angle_deg(Surface::Steel),
+            "contact_angle_particle_glass_deg": s.capillary.angle_deg(Surface::Glass),
             "law": "Willett et al. 2000 bridge force, volume from the Kelvin equation per contact (engine term contact.capillary)",
         }) } else { Value::Null },
         "wall_time_s": r.wall_time_s,
@@ -157,6 +160,18 @@ pub fn summary(r: &SpreadResult) -> Value {
             "friction_particle_glass": s.powder.friction_glass,
             "restitution": s.powder.restitution,
     });
+    o["cohesion_pairs"] = json!([None, Some(Surface::Steel), Some(Surface::Glass)]
+        .iter()
+        .map(|w| {
+            let c = s.powder.pair_cohesion(*w);
+            json!({
+                "pair": w.map_or("particle-particle".to_string(), |w| format!("particle-{}", w.name())),
+                "law": c.law.name(),
+                "surface_energy_J_m2": c.surface_energy_j_m2,
+                "cohesion_energy_density_J_m3": c.energy_density_j_m3,
+            })
+        })
+        .collect::<Vec<_>>());
     o["softening"] = json!(r.softening);
     o["cohesion_scaling"] = json!({
         "law": r.cohesion_scaling.law,

@@ -15,13 +15,15 @@ use dem::measure::{self, Snapshot};
 use dem::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::config::{CohesionLaw, Electrostatics, ResolvedDomain, Sides, SizeBasis, SpreadSpec};
-use super::dumps;
+use super::config::{
+    CohesionLaw, Electrostatics, ResolvedDomain, Sides, SizeBasis, SpreadSpec, Surface,
+};
 use super::electrostatics::{self, Setup};
 use super::measurements::{self, Measured};
 use super::plot::SideFrame;
 use super::recorders::{self, Recorders, Sample};
 use super::resume::{self, Saved, Saver};
+use super::{data_files, dumps};
 use super::{powder, Frame, Progress, RunOptions, SpreadResult};
 
 /// Index of the blade among the world's walls (the plate is 0).
@@ -277,6 +279,8 @@ pub struct RunState {
     render: Option<(PathBuf, usize)>,
     /// Folder of the particle and pair-force dumps (`dumps`).
     dump_dir: Option<PathBuf>,
+    /// Folder of the phase-end particle data files (`data_files`).
+    data_dir: Option<PathBuf>,
     /// The phase and step the run is at: where a resumed run goes on from, then where the
     /// last [`RunState::advance`] left it.
     resume_at: Option<(Phase, u64)>,
@@ -357,16 +361,16 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         )
         .softened(glass_soft),
     );
-    // the cohesion law of every particle pair: DMT through γ, SJKR as the engine's extra term
-    // (γ = 0 then, so that the adhesion is not counted twice), or none
+    // the cohesion of each material pair: DMT through γ, SJKR as the engine's extra term (γ =
+    // 0 then, so that the adhesion is not counted twice), or none
+    let coh_pp = p.pair_cohesion(None);
+    let coh_steel = p.pair_cohesion(Some(Surface::Steel));
+    let coh_glass = p.pair_cohesion(Some(Surface::Glass));
     let pp = PairProps {
         restitution: p.restitution,
         sliding_friction: p.sliding_friction,
         rolling_friction: p.rolling_friction,
-        surface_energy: match p.cohesion {
-            CohesionLaw::Dmt => p.surface_energy_j_m2,
-            CohesionLaw::Sjkr | CohesionLaw::Off => 0.0,
-        },
+        surface_energy: coh_pp.surface_energy_j_m2,
     };
     b.pair(particle, particle, pp);
     b.pair(
@@ -374,6 +378,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         steel,
         PairProps {
             sliding_friction: p.friction_steel,
+            surface_energy: coh_steel.surface_energy_j_m2,
             ..pp
         },
     );
@@ -382,6 +387,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         glass,
         PairProps {
             sliding_friction: p.friction_glass,
+            surface_energy: coh_glass.surface_energy_j_m2,
             ..pp
         },
     );
@@ -428,23 +434,40 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         clump_mass: p.clump_mass,
         ..dem::contact::ContactModel::default()
     };
-    match p.cohesion {
-        CohesionLaw::Dmt => {}
-        CohesionLaw::Sjkr => {
-            // one k_c for every pair in the world: particle–particle, –plate, –blade, –glass
-            // and –gate (wall–wall pairs never touch)
-            let k = p.cohesion_energy_density_j_m3.unwrap_or(0.0);
-            model.extra.sjkr = Some(dem::contact::sjkr::Sjkr::new(k));
+    let cohesions = [coh_pp, coh_steel, coh_glass];
+    if cohesions.iter().all(|c| c.law == CohesionLaw::Off) {
+        model.cohesion = false;
+    }
+    if cohesions.iter().any(|c| c.law == CohesionLaw::Sjkr) {
+        // k_c per material pair (0 where the pair's law is not SJKR); wall–wall pairs never
+        // touch
+        let mut sj = dem::contact::sjkr::Sjkr::new(coh_pp.energy_density_j_m3);
+        if p.has_pair_cohesion() {
+            let n = 3;
+            sj.set_pair(n, particle, particle, coh_pp.energy_density_j_m3);
+            sj.set_pair(n, particle, steel, coh_steel.energy_density_j_m3);
+            sj.set_pair(n, particle, glass, coh_glass.energy_density_j_m3);
         }
-        CohesionLaw::Off => model.cohesion = false,
+        model.extra.sjkr = Some(sj);
     }
     if cap.relative_humidity > 0.0 {
-        model.extra.capillary = Some(dem::contact::capillary::Capillary {
+        let mut c = dem::contact::capillary::Capillary {
             relative_humidity: cap.relative_humidity,
             contact_angle_rad: cap.contact_angle_deg.to_radians(),
             asperity_m: cap.asperity_m,
             ..dem::contact::capillary::Capillary::default()
-        });
+        };
+        if cap.has_pair_bridges() {
+            use dem::contact::capillary::PairBridge;
+            for (s, m) in [(Surface::Steel, steel), (Surface::Glass, glass)] {
+                let bridge = match cap.angle_deg(s) {
+                    Some(t) => PairBridge::Angle(t.to_radians()),
+                    None => PairBridge::Off,
+                };
+                c.set_pair(3, particle, m, bridge);
+            }
+        }
+        model.extra.capillary = Some(c);
     }
     b.model(model);
     let mut world = b.build()?;
@@ -526,6 +549,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         recorders,
         vtk_dir: opts.vtk_dir.clone(),
         dump_dir: opts.dump_dir.clone(),
+        data_dir: opts.data_dir.clone(),
         render: opts
             .render_dir
             .clone()
@@ -668,6 +692,9 @@ impl RunState {
                 }
                 dumps::append_particles(&p, self.world.step, &self.world.spheres.id, &settled)?;
             }
+            if let Some(dir) = &self.data_dir {
+                data_files::write(dir, data_files::SETTLED, &self.world)?;
+            }
         }
         Ok(())
     }
@@ -679,7 +706,12 @@ impl RunState {
             self.start_blade()?;
             self.recorders = Some(self.attach_recorders()?);
         }
-        self.advance(Phase::Spread, self.layout.spread_steps, progress)
+        self.advance(Phase::Spread, self.layout.spread_steps, progress)?;
+        // (a run resumed in the relax phase wrote it before the checkpoint)
+        if let (Some(dir), None) = (&self.data_dir, self.blade_log.stopped_s) {
+            data_files::write(dir, data_files::SPREAD, &self.world)?;
+        }
+        Ok(())
     }
 
     /// Opens the gap and starts the blade: rear face at `x_rear0` now.
@@ -849,6 +881,9 @@ impl RunState {
             }
             dumps::append_particles(&p, self.world.step, &self.world.spheres.id, &fin)?;
         }
+        if let Some(dir) = &self.data_dir {
+            data_files::write(dir, data_files::FINAL, &self.world)?;
+        }
         measurements::measure(self, fin)
     }
 
@@ -941,9 +976,9 @@ impl RunState {
         Ok((m, unavailable))
     }
 
-    /// Phase 7, report: the result with the set-up and the statements about the softened
-    /// modulus; the side-view frames for the pictures.
-    pub fn report(self, m: Measured) -> (SpreadResult, Vec<SideFrame>) {
+    /// The run's statements about the softened modulus, the cohesion of each material pair,
+    /// the bridges and the temporary walls (the summary's `softening`).
+    pub fn notes(&self) -> Vec<String> {
         let (p, g) = (&self.spec.powder, &self.layout.g);
         let e_sim = g.sim_youngs_modulus_pa;
         let cohesion = CohesionScalingReport::of(&self.spec);
@@ -962,17 +997,56 @@ impl RunState {
                 (p.youngs_modulus_pa / e_sim).powf(2.0 / 3.0)
             ),
             cohesion.statement(),
-            "wall restitution, rolling friction and surface energy: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into(),
+            if p.has_pair_cohesion() {
+                "wall restitution and rolling friction: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into()
+            } else {
+                "wall restitution, rolling friction and surface energy: equal to the particle-particle values (the paper's Table 2 gives wall friction only): assumed".into()
+            },
         ];
-        match p.cohesion {
-            CohesionLaw::Dmt => {}
-            CohesionLaw::Sjkr => softening.push(format!(
-                "cohesion law sjkr on every particle pair and wall: k_c = {:.3e} J/m3, not scaled with the softened modulus; the DMT surface energy and its scaling above do not act",
-                p.cohesion_energy_density_j_m3.unwrap_or(0.0)
-            )),
-            CohesionLaw::Off => softening.push(
-                "cohesion off: no DMT or SJKR attraction on any pair; the surface energy and its scaling above do not act".into(),
+        let law_line = |who: &str, c: crate::spread::config::PairCohesion| {
+            match c.law {
+            CohesionLaw::Dmt => format!(
+                "cohesion law dmt on the {who} pairs: surface energy {:.3e} J/m2 (scaled as above)",
+                c.surface_energy_j_m2
             ),
+            CohesionLaw::Sjkr => format!(
+                "cohesion law sjkr on the {who} pairs: k_c = {:.3e} J/m3, not scaled with the softened modulus; the DMT surface energy and its scaling do not act on them",
+                c.energy_density_j_m3
+            ),
+            CohesionLaw::Off => format!("cohesion off on the {who} pairs: no DMT or SJKR attraction"),
+        }
+        };
+        if p.has_pair_cohesion() {
+            softening.push(law_line("particle-particle", p.pair_cohesion(None)));
+            for s in Surface::ALL {
+                softening.push(law_line(
+                    &format!("particle-{}", s.name()),
+                    p.pair_cohesion(Some(s)),
+                ));
+            }
+        } else {
+            match p.cohesion {
+                CohesionLaw::Dmt => {}
+                CohesionLaw::Sjkr => softening.push(format!(
+                    "cohesion law sjkr on every particle pair and wall: k_c = {:.3e} J/m3, not scaled with the softened modulus; the DMT surface energy and its scaling above do not act",
+                    p.cohesion_energy_density_j_m3.unwrap_or(0.0)
+                )),
+                CohesionLaw::Off => softening.push(
+                    "cohesion off: no DMT or SJKR attraction on any pair; the surface energy and its scaling above do not act".into(),
+                ),
+            }
+        }
+        let cap = &self.spec.capillary;
+        if cap.relative_humidity > 0.0 && cap.has_pair_bridges() {
+            for s in Surface::ALL {
+                softening.push(match cap.angle_deg(s) {
+                    Some(t) => format!(
+                        "capillary bridges between particles and {}: contact angle {t} deg",
+                        s.name()
+                    ),
+                    None => format!("no capillary bridges between particles and {}", s.name()),
+                });
+            }
         }
         for (i, gate) in self.spec.process.gates.iter().enumerate() {
             softening.push(format!(
@@ -985,6 +1059,14 @@ impl RunState {
                 gate.active_s[1]
             ));
         }
+        softening
+    }
+
+    /// Phase 7, report: the result with the set-up and the statements about the softened
+    /// modulus; the side-view frames for the pictures.
+    pub fn report(self, m: Measured) -> (SpreadResult, Vec<SideFrame>) {
+        let cohesion = CohesionScalingReport::of(&self.spec);
+        let softening = self.notes();
         let wall_time_s = self.wall_s();
         let RunState {
             spec,
@@ -1060,16 +1142,31 @@ impl CohesionScalingReport {
         let (p, q, g) = (&spec.powder, &spec.process, spec.geometry());
         let law = g.cohesion_scaling;
         let e_sim = g.sim_youngs_modulus_pa;
-        let pair = |name, e_other: f64, nu_other: f64| {
+        let pair = |name, surface: Option<Surface>, e_other: f64, nu_other: f64| {
             let es = effective_modulus(e_sim, p.poisson, e_sim, nu_other);
             let e = effective_modulus(p.youngs_modulus_pa, p.poisson, e_other, nu_other);
             let f = law.factor(es, e);
-            (name, es, e, f, p.surface_energy_j_m2 * f)
+            let gamma = match p.pair_cohesion(surface) {
+                c if c.law == CohesionLaw::Dmt => c.surface_energy_j_m2,
+                // a pair of another law: the scaling of the powder's γ, as if it were DMT
+                _ => p.surface_energy_j_m2,
+            };
+            (name, es, e, f, gamma * f)
         };
         let pairs = vec![
-            pair("particle-particle", p.youngs_modulus_pa, p.poisson),
-            pair("particle-steel", q.steel_youngs_modulus_pa, q.steel_poisson),
-            pair("particle-glass", q.glass_youngs_modulus_pa, q.glass_poisson),
+            pair("particle-particle", None, p.youngs_modulus_pa, p.poisson),
+            pair(
+                "particle-steel",
+                Some(Surface::Steel),
+                q.steel_youngs_modulus_pa,
+                q.steel_poisson,
+            ),
+            pair(
+                "particle-glass",
+                Some(Surface::Glass),
+                q.glass_youngs_modulus_pa,
+                q.glass_poisson,
+            ),
         ];
         let r_eff = 12.5e-6;
         let (_, es, e, _, gs) = pairs[0];

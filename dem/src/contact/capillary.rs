@@ -23,6 +23,11 @@
 //! [`ContactGeometry::liquid_bridge`]. The liquid of a ruptured bridge is not tracked (it returns
 //! to the films; the next contact condenses the Kelvin volume again).
 //!
+//! **Per material pair**: [`Capillary::set_pair`] gives one material pair its own contact angle
+//! (the liquid's angle on the pair's two surfaces, e.g. the powder's oxide against a glass wall)
+//! or no bridges at all ([`PairBridge::Off`]: a dry or hydrophobic surface); every other pair
+//! uses `contact_angle_rad`. A pair without bridges has range 0 and no force.
+//!
 //! References: Lian G., Thornton C., Adams M.J. (1993) J. Colloid Interface Sci. 161, 138–147;
 //! Willett C.D., Adams M.J., Johnson S.A., Seville J.P.K. (2000) Langmuir 16, 9396–9405.
 
@@ -34,8 +39,21 @@ use crate::laws::capillary::{
 };
 use serde::{Deserialize, Serialize};
 
+/// The bridges of one material pair ([`Capillary::set_pair`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PairBridge {
+    /// The term's own contact angle.
+    #[default]
+    Default,
+    /// Bridges with this contact angle, rad.
+    Angle(f64),
+    /// No bridges between these materials.
+    Off,
+}
+
 /// The capillary term (water by default).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Capillary {
     /// Relative humidity, fraction in (0, 1).
@@ -48,6 +66,10 @@ pub struct Capillary {
     pub kelvin_length_m: f64,
     /// Asperity gap added to the surface gap, m (0 = smooth).
     pub asperity_m: f64,
+    /// Number of materials of `pairs` (0 = no per-pair table).
+    pub n_materials: usize,
+    /// The bridges per material pair, row-major `n × n` ([`Capillary::set_pair`]).
+    pub pairs: Vec<PairBridge>,
 }
 
 impl Default for Capillary {
@@ -58,6 +80,8 @@ impl Default for Capillary {
             surface_tension_n_per_m: WATER_SURFACE_TENSION,
             kelvin_length_m: WATER_KELVIN_LENGTH_M,
             asperity_m: 0.0,
+            n_materials: 0,
+            pairs: Vec::new(),
         }
     }
 }
@@ -78,6 +102,20 @@ impl Capillary {
                 self.contact_angle_rad
             ));
         }
+        if self.pairs.len() != self.n_materials * self.n_materials {
+            return Err(format!(
+                "pairs must hold n_materials^2 = {} entries, got {}",
+                self.n_materials * self.n_materials,
+                self.pairs.len()
+            ));
+        }
+        if let Some(PairBridge::Angle(t)) = self.pairs.iter().find(
+            |p| matches!(p, PairBridge::Angle(t) if !(*t >= 0.0 && *t < std::f64::consts::FRAC_PI_2)),
+        ) {
+            return Err(format!(
+                "a pair's contact angle must be in [0, pi/2) rad, got {t}"
+            ));
+        }
         if !(self.surface_tension_n_per_m > 0.0
             && self.kelvin_length_m > 0.0
             && self.asperity_m >= 0.0)
@@ -89,6 +127,32 @@ impl Capillary {
         Ok(())
     }
 
+    /// Gives material pair (a, b) its own bridges (symmetric): an angle or none.
+    pub fn set_pair(&mut self, n_materials: usize, a: u16, b: u16, bridge: PairBridge) {
+        if self.n_materials != n_materials {
+            self.n_materials = n_materials;
+            self.pairs = vec![PairBridge::Default; n_materials * n_materials];
+        }
+        let (a, b) = (a as usize, b as usize);
+        self.pairs[a * n_materials + b] = bridge;
+        self.pairs[b * n_materials + a] = bridge;
+    }
+
+    /// The contact angle of the pair of `c`, rad, or None when the pair forms no bridges.
+    #[inline(always)]
+    pub fn angle(&self, c: &PairCoeffs) -> Option<f64> {
+        let n = self.n_materials;
+        let (a, b) = (c.mats[0] as usize, c.mats[1] as usize);
+        if a < n && b < n {
+            return match self.pairs[a * n + b] {
+                PairBridge::Default => Some(self.contact_angle_rad),
+                PairBridge::Angle(t) => Some(t),
+                PairBridge::Off => None,
+            };
+        }
+        Some(self.contact_angle_rad)
+    }
+
     /// The gap the bridge spans at overlap `delta` (negative: a separation), m:
     /// max(−δ, 0) + asperity gap — held at the asperity gap while the bodies overlap.
     #[inline(always)]
@@ -98,28 +162,35 @@ impl Capillary {
 
     /// The bridge state after this step, from the state before (`bridged`) and the geometry:
     /// formed on contact (δ > 0); kept while the gap stays within the rupture distance;
-    /// ruptured beyond it (false), and not re-formed on approach.
+    /// ruptured beyond it (false), and not re-formed on approach. Uses the term's own angle.
     #[inline]
     pub fn bridge_state(&self, bridged: bool, g: &ContactGeometry) -> bool {
+        self.bridge_state_at(self.contact_angle_rad, bridged, g)
+    }
+
+    /// [`Capillary::bridge_state`] for a pair of contact angle `theta` (rad).
+    #[inline]
+    pub fn bridge_state_at(&self, theta: f64, bridged: bool, g: &ContactGeometry) -> bool {
         if g.delta > 0.0 {
             return true;
         }
-        bridged && self.bridge_gap(g.delta) <= self.bridge(g.r_eff).rupture_gap(g.r_eff)
+        bridged && self.bridge_gap(g.delta) <= self.bridge_at(theta, g.r_eff).rupture_gap(g.r_eff)
     }
 
-    /// The bridge of a pair of effective radius `r_eff`.
+    /// The bridge of a pair of effective radius `r_eff` at the term's own angle.
     #[inline]
     pub fn bridge(&self, r_eff: f64) -> CapillaryBridge {
-        let volume = condensed_volume(
-            self.relative_humidity,
-            r_eff,
-            self.contact_angle_rad,
-            self.kelvin_length_m,
-        )
-        .unwrap_or(0.0);
+        self.bridge_at(self.contact_angle_rad, r_eff)
+    }
+
+    /// The bridge of a pair of contact angle `theta` (rad) and effective radius `r_eff`.
+    #[inline]
+    pub fn bridge_at(&self, theta: f64, r_eff: f64) -> CapillaryBridge {
+        let volume = condensed_volume(self.relative_humidity, r_eff, theta, self.kelvin_length_m)
+            .unwrap_or(0.0);
         CapillaryBridge {
             surface_tension: self.surface_tension_n_per_m,
-            contact_angle: self.contact_angle_rad,
+            contact_angle: theta,
             volume,
         }
     }
@@ -154,25 +225,34 @@ impl ContactTerm for Capillary {
 impl PairTerm for Capillary {
     /// The rupture gap grows with R*; bounded here by that of a 1 mm sphere pair so the
     /// neighbour list reaches every bridge of ordinary powders.
-    fn range(&self, _c: &PairCoeffs) -> f64 {
-        self.bridge(1e-3).rupture_gap(1e-3) + self.asperity_m
+    /// 0 for a pair without bridges.
+    fn range(&self, c: &PairCoeffs) -> f64 {
+        match self.angle(c) {
+            Some(t) => self.bridge_at(t, 1e-3).rupture_gap(1e-3) + self.asperity_m,
+            None => 0.0,
+        }
     }
-    /// The hysteresis: the bridge state after this step ([`Capillary::bridge_state`]) into
-    /// the contact's history and the geometry.
+    /// The hysteresis: the bridge state after this step ([`Capillary::bridge_state_at`] at the
+    /// pair's angle) into the contact's history and the geometry; never a bridge for a pair
+    /// without bridges.
     #[inline(always)]
-    fn update_history(&self, h: &mut ContactHistory, g: &mut ContactGeometry) {
-        h.liquid_bridge = self.bridge_state(h.liquid_bridge, g);
+    fn update_history(&self, h: &mut ContactHistory, g: &mut ContactGeometry, c: &PairCoeffs) {
+        h.liquid_bridge = match self.angle(c) {
+            Some(t) => self.bridge_state_at(t, h.liquid_bridge, g),
+            None => false,
+        };
         g.liquid_bridge = h.liquid_bridge;
     }
     /// The bridge's attraction when a bridge joins the pair ([`ContactGeometry::liquid_bridge`]),
-    /// at the gap [`Capillary::bridge_gap`]; 0 otherwise.
+    /// at the gap [`Capillary::bridge_gap`] and the pair's angle; 0 otherwise.
     #[inline(always)]
-    fn normal_force(&self, g: &ContactGeometry, _c: &PairCoeffs, _b: &PairBodies) -> f64 {
+    fn normal_force(&self, g: &ContactGeometry, c: &PairCoeffs, _b: &PairBodies) -> f64 {
         if !g.liquid_bridge {
             return 0.0;
         }
+        let theta = self.angle(c).unwrap_or(self.contact_angle_rad);
         -self
-            .bridge(g.r_eff)
+            .bridge_at(theta, g.r_eff)
             .attraction(g.r_eff, self.bridge_gap(g.delta))
     }
 }

@@ -36,7 +36,7 @@ pub trait PairTerm: super::terms::ContactTerm + Send + Sync {
     /// Updates the term's per-contact history from the geometry before the force (and tells
     /// the geometry): none by default.
     #[inline(always)]
-    fn update_history(&self, _h: &mut ContactHistory, _g: &mut ContactGeometry) {}
+    fn update_history(&self, _h: &mut ContactHistory, _g: &mut ContactGeometry, _c: &PairCoeffs) {}
     /// Normal force on i, N, positive = repulsive. `g.delta` < 0 is a gap of −δ.
     fn normal_force(&self, g: &ContactGeometry, c: &PairCoeffs, bodies: &PairBodies) -> f64;
 }
@@ -48,7 +48,7 @@ pub trait ExtraTable: Sync {
     /// The largest range over the switched-on terms, m.
     fn range(&self, c: &PairCoeffs) -> f64;
     /// Every switched-on term's history update, in row order.
-    fn update_history(&self, h: &mut ContactHistory, g: &mut ContactGeometry);
+    fn update_history(&self, h: &mut ContactHistory, g: &mut ContactGeometry, c: &PairCoeffs);
     /// Sum of the terms' normal forces, N (positive = repulsive), in row order.
     fn normal_force(&self, g: &ContactGeometry, c: &PairCoeffs, b: &PairBodies) -> f64;
     /// Every switched-on term's parameter check.
@@ -86,9 +86,10 @@ macro_rules! pair_terms {
                 &self,
                 h: &mut $crate::contact::ContactHistory,
                 g: &mut $crate::contact::ContactGeometry,
+                c: &$crate::contact::PairCoeffs,
             ) {
                 $( if let Some(t) = &self.$field {
-                    $crate::contact::extra::PairTerm::update_history(t, h, g);
+                    $crate::contact::extra::PairTerm::update_history(t, h, g, c);
                 } )*
             }
             #[inline(always)]

@@ -415,7 +415,7 @@ pub fn evaluate<X: ExtraTable>(
     // the extra terms' history first (the capillary bridge's hysteresis), then their force
     let extra = match extra {
         Some(x) => {
-            x.update_history(h, g);
+            x.update_history(h, g, c);
             x.normal_force(g, c, &bodies())
         }
         None => 0.0,

@@ -115,8 +115,7 @@ fn main() {
     for name in ["ga", "prep"] {
         let spec = SpreadSpec::preset(name).unwrap_or_else(|e| fail(&e.to_string()));
         let p = &spec.powder;
-        let sh = powder::shapes(&p.shape, p.elongated_fraction)
-            .unwrap_or_else(|e| fail(&e));
+        let sh = powder::shapes(&p.shape, p.elongated_fraction).unwrap_or_else(|e| fail(&e));
         let members: f64 = sh
             .weights
             .iter()
@@ -132,8 +131,8 @@ fn main() {
         {
             let d_min = lo.max(d_cut);
             // the mean body volume by number above d_min, from a seeded sample
-            let (d, _) = powder::sample_diameters(name, 200_000, d_min, 1)
-                .unwrap_or_else(|e| fail(&e));
+            let (d, _) =
+                powder::sample_diameters(name, 200_000, d_min, 1).unwrap_or_else(|e| fail(&e));
             let v_mean = d
                 .iter()
                 .map(|d| std::f64::consts::PI / 6.0 * d * d * d)

@@ -1,7 +1,8 @@
 //! A cohesive heap under softening: the angle-of-repose heap of `tests/heap/mod.rs` (spheres,
 //! sizes 60–100 µm, μ_s = 0.5, μ_r = 0.05, e = 0.3) with DMT cohesion at the GA surface energy,
 //! poured at several softened moduli with the surface-energy scaling on (Washino's
-//! γ_sim = γ (E*_sim/E*)^(2/5)) and off. With the scaling the angles should agree across the moduli
+//! γ_sim = γ (E*_sim/E*)^(2/5)), on with the physical pull-off in the Coulomb and rolling limits
+//! (`washino_limits`), and off. With the scaling the angles should agree across the moduli
 //! within the seed scatter; without it the softer heaps stand steeper. The non-cohesive heap at
 //! 5 MPa gives the angle that cohesion adds to. Prints a Markdown table: per modulus and scaling,
 //! the area, two-flank and summit angles, mean ± sample sd over the seeds, and the wall time.
@@ -10,7 +11,8 @@
 //! first N seeds: the reference the softened heaps stand for (≈ 200× the steps of 5 MPa).
 //!
 //! `cargo run --release -p dem --example cohesion_heap -- [--bodies 800] [--seeds 11,12,13]
-//! [--e-sim 5e6,2e7,5e7,2e8] [--surface-energy 0.013] [--physical 1]` (`bash bench/cohesion_heap.sh`).
+//! [--e-sim 5e6,2e7,5e7,2e8] [--scalings washino,washino_limits,off] [--surface-energy 0.013]
+//! [--physical 1]` (`bash bench/cohesion_heap.sh`).
 
 #[path = "../tests/heap/mod.rs"]
 mod heap;
@@ -55,6 +57,11 @@ fn main() {
     let mut moduli: Vec<f64> = vec![5e6, 2e7, 5e7, 2e8];
     let mut gamma = 0.013;
     let mut physical = 0usize;
+    let mut scalings = vec![
+        CohesionScaling::Washino,
+        CohesionScaling::WashinoLimits,
+        CohesionScaling::Off,
+    ];
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || {
@@ -71,6 +78,15 @@ fn main() {
                     .unwrap_or_else(|| fail(&format!("--bodies `{v}`: a whole number ≥ 100")));
             }
             "--seeds" => seeds = list("--seeds", &value()),
+            "--scalings" => {
+                scalings = value()
+                    .split(',')
+                    .map(|k| {
+                        CohesionScaling::parse(k.trim())
+                            .unwrap_or_else(|e| fail(&format!("--scalings: {e}")))
+                    })
+                    .collect()
+            }
             "--e-sim" => {
                 moduli = list("--e-sim", &value());
                 if moduli.iter().any(|&e| !(e.is_finite() && e > 0.0)) {
@@ -92,7 +108,7 @@ fn main() {
                     .unwrap_or_else(|_| fail(&format!("--physical `{v}`: a number of seeds")));
             }
             other => fail(&format!(
-                "unknown argument `{other}` (--bodies N, --seeds A,B, --e-sim E1,E2, --surface-energy G, --physical N)"
+                "unknown argument `{other}` (--bodies N, --seeds A,B, --e-sim E1,E2, --scalings S1,S2, --surface-energy G, --physical N)"
             )),
         }
     }
@@ -108,8 +124,9 @@ fn main() {
     let all = seeds.len();
     let mut rows: Vec<(f64, Option<CohesionScaling>, usize)> = vec![(5e6, None, all)];
     for &e in &moduli {
-        rows.push((e, Some(CohesionScaling::Washino), all));
-        rows.push((e, Some(CohesionScaling::Off), all));
+        for &s in &scalings {
+            rows.push((e, Some(s), all));
+        }
     }
     if physical > 0 {
         rows.push((193e9, Some(CohesionScaling::Washino), physical.min(all)));

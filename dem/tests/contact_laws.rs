@@ -212,6 +212,56 @@ fn the_cohesion_limit_sets_the_sliding_force_as_documented() {
     }
 }
 
+/// The softened modulus's scalings of the DMT γ on a sliding contact: `washino` scales the
+/// pull-off in the normal force and in the sliding limit alike; `washino_limits` has the same
+/// normal force but counts the physical pull-off in the limit, |F_t| = μ_s (F_Hertz + 4πγR*);
+/// `off` has the physical pull-off in both.
+#[test]
+fn the_limits_scaling_counts_the_physical_pull_off_in_the_sliding_limit() {
+    let mu = 0.4;
+    let gamma = 0.05;
+    let delta: f64 = 2e-8;
+    let r_eff = 0.5 * R;
+    let hertz = 4.0 / 3.0 * e_star() * r_eff.sqrt() * delta.powf(1.5);
+    let f_po = 4.0 * PI * gamma * r_eff;
+    let factor = (e_star() / effective_modulus(193e9, NU, 193e9, NU)).powf(0.4);
+    assert!(factor < 0.1, "softened by {factor}");
+    let run = |scaling: CohesionScaling| {
+        let mut b = WorldBuilder::new(open_box());
+        let m = b.material(steel());
+        b.default_pair(props(mu, 0.0, gamma))
+            .model(ContactModel {
+                rolling: RollingLaw::Off,
+                cohesion_scaling: scaling,
+                ..ContactModel::default()
+            })
+            .gravity([0.0; 3]);
+        b.sphere_with(m, [0.0; 3], [0.0, 2.0, 0.0], [0.0; 3], R);
+        b.sphere(m, [2.0 * R - delta, 0.0, 0.0], R);
+        let w = b.build().unwrap();
+        let mut rec = None;
+        w.for_each_contact_record(|c| rec = Some((c.tangential, c.normal)));
+        let (ft, fn_) = rec.expect("one contact");
+        let mag = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (mag(ft), mag(fn_))
+    };
+    let (ft_w, fn_w) = run(CohesionScaling::Washino);
+    let (ft_l, fn_l) = run(CohesionScaling::WashinoLimits);
+    let (ft_o, _) = run(CohesionScaling::Off);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(
+        close(ft_w, mu * (hertz + factor * f_po)),
+        "washino: {ft_w:e}"
+    );
+    assert!(close(ft_l, mu * (hertz + f_po)), "washino_limits: {ft_l:e}");
+    assert!(close(ft_o, mu * (hertz + f_po)), "off: {ft_o:e}");
+    assert_eq!(fn_w, fn_l, "the same normal force");
+    assert!(
+        ft_l > 2.0 * ft_w,
+        "the limit is raised: {ft_l:e} vs {ft_w:e}"
+    );
+}
+
 /// The coefficients and a contact geometry of two equal spheres overlapping by `delta`, with
 /// relative rotation `omega` (rad/s) about z.
 fn rolling_contact(mu_r: f64, delta: f64, omega: f64) -> (PairCoeffs, ContactGeometry) {

@@ -264,15 +264,8 @@ fn run_with(args: &Args, exec: &dyn Executor, root: bool, ranks: usize) -> CliRe
             args.shape
         )));
     }
-    let scaling = match args.cohesion_scaling.as_str() {
-        "washino" => dem::contact::dmt::CohesionScaling::Washino,
-        "off" => dem::contact::dmt::CohesionScaling::Off,
-        s => {
-            return Err(CliError::input(format!(
-                "--cohesion-scaling: unknown scaling \"{s}\" (washino, off)"
-            )))
-        }
-    };
+    let scaling = dem::contact::dmt::CohesionScaling::parse(&args.cohesion_scaling)
+        .map_err(|e| CliError::input(format!("--cohesion-scaling: {e}")))?;
     let kernel = Kernel::from_key(&args.emulator_kernel).ok_or_else(|| {
         CliError::input(format!(
             "--emulator-kernel: unknown kernel \"{}\" (matern52, squared_exponential)",

@@ -1189,6 +1189,16 @@ impl CohesionScalingReport {
                 "cohesion scaling off ([domain] cohesion_scaling = \"off\"): the physical surface energy {:.3e} J/m2 acts at the softened modulus, so a bond of two 25 um spheres takes {:.0}x the separation work of the real one ({:.3e} J against {:.3e} J): the powder is more cohesive than the real one",
                 pp.4, ws / w, ws, w
             ),
+            "washino_limits" => format!(
+                "cohesion scaling washino_limits: the normal DMT attraction with gamma_sim = gamma (E*_sim/E*)^(2/5) (Washino et al. 2018; {:.3e} -> {:.3e} J/m2 particle-particle, factor {:.4}; steel {:.4}, glass {:.4}), keeping a bond's separation work ({:.3e} J as simulated against {:.3e} J physical, two 25 um spheres); the Coulomb and rolling limits count the physical pull-off force",
+                pp.4 / pp.3.max(f64::MIN_POSITIVE),
+                pp.4,
+                pp.3,
+                self.pairs[1].3,
+                self.pairs[2].3,
+                ws,
+                w
+            ),
             _ => format!(
                 "cohesion scaling washino (gamma_sim = gamma (E*_sim/E*)^(2/5), Washino et al. 2018; [domain] cohesion_scaling = \"off\" to switch off): gamma {:.3e} -> {:.3e} J/m2 particle-particle (factor {:.4}), steel {:.4}, glass {:.4}; it keeps the separation work of a bond ({:.3e} J as simulated against {:.3e} J physical, two 25 um spheres) and the two-body capture and rebound speeds, and lowers the pull-off force by the same factor",
                 pp.4 / pp.3.max(f64::MIN_POSITIVE),

@@ -30,12 +30,24 @@ pub fn dmt_pull_off(surface_energy: f64, r_eff: f64) -> f64 {
 /// break — is the physical modulus's, exactly; only lengths (δ_eq) and times (t₀) shrink. What it
 /// does not keep is the pull-off force itself, lower by the same factor (0.0147 at 5 MPa against
 /// 193 GPa): quasi-static balances of cohesion against weight see a weaker bond.
+///
+/// [`CohesionScaling::WashinoLimits`] keeps both where each acts: the normal attraction is
+/// Washino's (the same separation work and two-body velocities), while the Coulomb limit of the
+/// tangential, twisting and rolling springs counts the physical pull-off force,
+/// F_n,crit = |F_Hertz + F_po(γ)| instead of |F_Hertz + F_po(γ_sim)|. At a resting contact F_Hertz
+/// balances the load whatever the modulus, so the sliding and rolling resistance a heap's
+/// stability rests on is the physical one; the bond's normal strength stays Washino's. Only the
+/// DMT term is restored in the limits (the other attractions enter them as they act).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CohesionScaling {
     /// γ_sim = γ (E*_sim/E*)^(2/5) (default; 1 when the modulus is not softened).
     #[default]
     Washino,
+    /// Washino's γ_sim in the normal force, the physical pull-off in the Coulomb and rolling
+    /// limits.
+    #[serde(rename = "washino_limits")]
+    WashinoLimits,
     /// The physical γ at any modulus.
     Off,
 }
@@ -45,10 +57,34 @@ impl CohesionScaling {
     /// and `e_star` physically (Pa); 1 when not softened or when off.
     pub fn factor(self, e_star_sim: f64, e_star: f64) -> f64 {
         match self {
-            CohesionScaling::Washino if e_star_sim < e_star && e_star > 0.0 => {
+            CohesionScaling::Washino | CohesionScaling::WashinoLimits
+                if e_star_sim < e_star && e_star > 0.0 =>
+            {
                 (e_star_sim / e_star).powf(0.4)
             }
             _ => 1.0,
+        }
+    }
+
+    /// The factor of the simulated DMT pull-off in the Coulomb and rolling limits: 1 /
+    /// [`CohesionScaling::factor`] under [`CohesionScaling::WashinoLimits`] (the physical
+    /// pull-off), 1 otherwise.
+    pub fn limit_factor(self, e_star_sim: f64, e_star: f64) -> f64 {
+        match self {
+            CohesionScaling::WashinoLimits => 1.0 / self.factor(e_star_sim, e_star),
+            _ => 1.0,
+        }
+    }
+
+    /// Parses the keyword of scenario files.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "washino" => Ok(CohesionScaling::Washino),
+            "washino_limits" => Ok(CohesionScaling::WashinoLimits),
+            "off" => Ok(CohesionScaling::Off),
+            _ => Err(format!(
+                "unknown cohesion scaling '{s}' (use washino, washino_limits or off)"
+            )),
         }
     }
 
@@ -56,6 +92,7 @@ impl CohesionScaling {
     pub fn name(self) -> &'static str {
         match self {
             CohesionScaling::Washino => "washino",
+            CohesionScaling::WashinoLimits => "washino_limits",
             CohesionScaling::Off => "off",
         }
     }
@@ -85,6 +122,15 @@ mod tests {
             assert!(off / w > 10.0, "{e_sim}: unscaled work only {}x", off / w);
         }
         assert_eq!(CohesionScaling::Washino.factor(e, e), 1.0);
+        // the limits' variant: the same normal factor, its inverse in the limits
+        let s = CohesionScaling::WashinoLimits.factor(5e6, e);
+        assert_eq!(s, CohesionScaling::Washino.factor(5e6, e));
+        assert!((CohesionScaling::WashinoLimits.limit_factor(5e6, e) * s - 1.0).abs() < 1e-15);
+        assert_eq!(CohesionScaling::Washino.limit_factor(5e6, e), 1.0);
+        for k in ["washino", "washino_limits", "off"] {
+            assert_eq!(CohesionScaling::parse(k).unwrap().name(), k);
+        }
+        assert!(CohesionScaling::parse("wash").is_err());
         assert_eq!(CohesionScaling::Off.factor(1e6, e), 1.0);
     }
 }

@@ -189,6 +189,11 @@ pub struct PairCoeffs {
     /// bridges.
     #[serde(default = "one")]
     pub cohesion_factor: f64,
+    /// The factor of the DMT pull-off in the Coulomb and rolling limits
+    /// ([`dmt::CohesionScaling::limit_factor`]: 1, or 1/`cohesion_factor` to count the physical
+    /// pull-off there).
+    #[serde(default = "one")]
+    pub pull_off_limit: f64,
 }
 
 impl PairCoeffs {
@@ -225,6 +230,7 @@ impl PairCoeffs {
                 0.0
             },
             cohesion_factor: model.cohesion_scaling.factor(e_star, e_star_physical),
+            pull_off_limit: model.cohesion_scaling.limit_factor(e_star, e_star_physical),
             props,
             mats: [0, 0],
             cohesion_limit: model.cohesion_limit.default.factor(),
@@ -460,8 +466,9 @@ pub fn resolve(
     // cohesion: DMT pull-off
     let f_pull = terms::Dmt::pull_off(c, g);
     let f_n = f_hertz - f_pull + f_damp + extra_fn;
-    // hand-off: the Coulomb limit of every spring, cohesion counted by the pair's factor
-    let f_cohesive = f_pull + (-extra_fn).max(0.0);
+    // hand-off: the Coulomb limit of every spring, cohesion counted by the pair's factor (the
+    // pull-off at the scaling's weight in the limits)
+    let f_cohesive = c.pull_off_limit * f_pull + (-extra_fn).max(0.0);
     let fn_crit = (f_hertz + c.cohesion_limit * f_cohesive).abs();
     h.age += dt;
 

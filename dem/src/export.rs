@@ -136,15 +136,27 @@ pub fn type_of(types: &[u16], mat: u16) -> usize {
 /// The `read_data` file of `world`'s spheres (`atom_style sphere`): positions, diameters,
 /// densities, velocities and angular velocities at full precision, in storage order.
 pub fn data_file(world: &World, types: &[u16]) -> String {
+    data_file_in(world, types, types.len(), bounds(world), "Atoms # sphere")
+}
+
+/// The `read_data` file of `world`'s spheres with `n_types` atom types (particle material k is
+/// type k + 1 of `types`), the box `lo`..`hi` and the `Atoms` section's header line `atoms`:
+/// `id type diameter density x y z` rows, then `Velocities` (v, ω) rows, in storage order.
+pub fn data_file_in(
+    world: &World,
+    types: &[u16],
+    n_types: usize,
+    (lo, hi): ([f64; 3], [f64; 3]),
+    atoms: &str,
+) -> String {
     let s = &world.spheres;
     let mut d = String::new();
     let _ = writeln!(d, "# tribospread export: {} particles", s.len());
-    let (lo, hi) = bounds(world);
-    let _ = writeln!(d, "\n{} atoms\n{} atom types\n", s.len(), types.len());
+    let _ = writeln!(d, "\n{} atoms\n{} atom types\n", s.len(), n_types);
     for (k, axis) in ["x", "y", "z"].iter().enumerate() {
         let _ = writeln!(d, "{:.17e} {:.17e} {axis}lo {axis}hi", lo[k], hi[k]);
     }
-    let _ = writeln!(d, "\nAtoms # sphere\n");
+    let _ = writeln!(d, "\n{atoms}\n");
     for i in 0..s.len() {
         let r = s.radius[i];
         let density = s.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);

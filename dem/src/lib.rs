@@ -38,6 +38,7 @@ pub mod charge;
 pub mod checkpoint;
 pub mod contact;
 pub mod export;
+pub mod export_liggghts;
 pub mod field;
 pub mod lammps_data;
 pub mod laws;

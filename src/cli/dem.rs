@@ -25,10 +25,11 @@ enum DemCommand {
         after_help = "Examples:\n  tribospread dem run data/scenarios/settle.toml --out settle-out\n  tribospread dem run bench/dem/peer_10k.toml --threads 1 --json\n  tribospread dem run data/scenarios/settle.toml --resume settle-out/checkpoint.bin"
     )]
     Run(RunArgs),
-    /// Write a scenario as a LAMMPS input deck (pair_style granular) with its particle file and
-    /// a launcher for MPI; what LAMMPS cannot express is refused, never dropped.
+    /// Write a scenario as a LAMMPS (pair_style granular) or LIGGGHTS (pair_style gran) input
+    /// deck with its particle file and a launcher for MPI; what the engine cannot express is
+    /// refused, never dropped.
     #[command(
-        after_help = "Examples:\n  tribospread dem export data/scenarios/settle.toml --engine lammps --out settle-lammps\n  bash settle-lammps/run.sh 2     # LAMMPS on 2 MPI ranks; writes final.data\n\nThe deck runs the scenario's steps and time step and writes final.data (LAMMPS write_data),\nwhich `tribospread` reads like its own particles.data."
+        after_help = "Examples:\n  tribospread dem export data/scenarios/settle.toml --engine lammps --out settle-lammps\n  bash settle-lammps/run.sh 2     # LAMMPS on 2 MPI ranks; writes final.data\n  tribospread dem export data/scenarios/settle.toml --engine liggghts --out settle-liggghts\n  bash settle-liggghts/run.sh 2   # LIGGGHTS on 2 MPI ranks; writes dump.final\n\nThe deck runs the scenario's steps and time step. The LAMMPS deck writes final.data (LAMMPS\nwrite_data), which `tribospread` reads like its own particles.data; the LIGGGHTS deck writes\ndump.final (a dump custom text snapshot: id type radius mass x y z vx vy vz omegax omegay omegaz)."
     )]
     Export(ExportArgs),
 }
@@ -37,7 +38,7 @@ enum DemCommand {
 struct ExportArgs {
     /// Scenario file (TOML).
     scenario: PathBuf,
-    /// Target engine (only `lammps`).
+    /// Target engine: `lammps` or `liggghts`.
     #[arg(long, default_value = "lammps")]
     engine: String,
     /// Output folder for in.tribospread, particles.data and run.sh (created if missing).
@@ -75,9 +76,9 @@ pub fn run(args: Args) -> CliResult {
 }
 
 fn export(a: ExportArgs) -> CliResult {
-    if a.engine != "lammps" {
+    if a.engine != "lammps" && a.engine != "liggghts" {
         return Err(CliError::input(format!(
-            "--engine {}: only `lammps` can be written",
+            "--engine {}: only `lammps` and `liggghts` can be written",
             a.engine
         )));
     }
@@ -88,13 +89,20 @@ fn export(a: ExportArgs) -> CliResult {
         dump_every: a.dump_every.unwrap_or(scenario.vtk_every),
         thermo_every: scenario.csv_every.max(1),
     };
-    let deck = ::dem::export::lammps_deck(&scenario.world, opt)
-        .map_err(|e| CliError::input(format!("{}: {e}", a.scenario.display())))?;
+    let (input, data, run_sh) = if a.engine == "liggghts" {
+        let d = ::dem::export_liggghts::liggghts_deck(&scenario.world, opt)
+            .map_err(|e| CliError::input(format!("{}: {e}", a.scenario.display())))?;
+        (d.input, d.data, d.run_sh)
+    } else {
+        let d = ::dem::export::lammps_deck(&scenario.world, opt)
+            .map_err(|e| CliError::input(format!("{}: {e}", a.scenario.display())))?;
+        (d.input, d.data, d.run_sh)
+    };
     std::fs::create_dir_all(&a.out).map_err(|e| CliError::io(a.out.display(), e))?;
     for (name, text) in [
-        ("in.tribospread", &deck.input),
-        ("particles.data", &deck.data),
-        ("run.sh", &deck.run_sh),
+        ("in.tribospread", &input),
+        ("particles.data", &data),
+        ("run.sh", &run_sh),
     ] {
         let p = a.out.join(name);
         std::fs::write(&p, text).map_err(|e| CliError::io(p.display(), e))?;

@@ -136,25 +136,31 @@ fn resolve(a: &Args) -> Result<SpreadSpec, CliError> {
     Ok(spec)
 }
 
-/// `--export lammps DIR`: the deck, or the refusal naming the key.
+/// `--export lammps|liggghts DIR`: the deck, or the refusal naming the key.
 fn export(spec: &SpreadSpec, v: &[String], source: &str) -> CliResult {
     let [engine, dir] = v else {
         return Err(CliError::input(
             "--export: needs ENGINE DIR, e.g. --export lammps deck",
         ));
     };
-    if engine != "lammps" {
-        return Err(CliError::input(format!(
-            "--export {engine}: only `lammps` can be written"
-        )));
+    let deck = match engine.as_str() {
+        "lammps" => spread::export::lammps_deck(spec),
+        "liggghts" => spread::export_liggghts::liggghts_deck(spec),
+        _ => {
+            return Err(CliError::input(format!(
+                "--export {engine}: only `lammps` and `liggghts` can be written"
+            )))
+        }
     }
-    let deck =
-        spread::export::lammps_deck(spec).map_err(|e| CliError::input(format!("{source}: {e}")))?;
+    .map_err(|e| CliError::input(format!("{source}: {e}")))?;
     let dir = std::path::Path::new(dir);
     spread::export::write(&deck, dir).map_err(CliError::input)?;
+    let mut files = vec!["in.tribospread", "particles.data", "run.sh"];
+    files.extend(deck.extra.iter().map(|(n, _)| n.as_str()));
     println!(
-        "wrote {} (in.tribospread, particles.data, run.sh): {} spheres, {} steps of {:.4e} s, sides {}; run it with `bash {}/run.sh [ranks]`, measure it with `tribospread measure {} --scenario ...`",
+        "wrote {} ({}): {} spheres, {} steps of {:.4e} s, sides {}; run it with `bash {}/run.sh [ranks]`, measure it with `tribospread measure {} --scenario ...`",
         dir.display(),
+        files.join(", "),
         deck.particles,
         deck.steps,
         deck.dt_s,

@@ -161,7 +161,8 @@ impl Particles {
 }
 
 /// One contact read back: ids of the pair (`None`: a wall), force on the first (N), signed
-/// normal force (N); `dist_m` when the file gives the centre distance (LAMMPS).
+/// normal force (N); `dist_m` when the file gives the centre distance (LAMMPS), `overlap_m`
+/// when it gives the overlap (LIGGGHTS).
 #[derive(Debug, Clone, Copy)]
 pub struct PairEntry {
     pub id1: u64,
@@ -169,6 +170,7 @@ pub struct PairEntry {
     pub force: [f64; 3],
     pub normal_force: f64,
     pub dist_m: Option<f64>,
+    pub overlap_m: Option<f64>,
 }
 
 /// One pair-force snapshot read back.
@@ -204,6 +206,9 @@ impl Pairs {
                 if d >= p.r[i] + p.r[j] {
                     continue;
                 }
+            }
+            if e.overlap_m.is_some_and(|d| d <= 0.0) {
+                continue;
             }
             out.push(Contact {
                 i,
@@ -252,10 +257,18 @@ impl<'a> Lines<'a> {
     }
 }
 
-/// The header of one snapshot: (time, step, count, column names), after `ITEM: ATOMS` or
+/// The box of a snapshot: (lo, hi) per axis and whether the axis is periodic (`pp`).
+type BoxBounds = [(f64, f64, bool); 3];
+
+/// The header of one snapshot: (time, step, count, column names, box), after `ITEM: ATOMS` or
 /// `ITEM: ENTRIES`.
-fn header(r: &mut Lines<'_>, rows: &str) -> Result<(Option<f64>, u64, usize, Vec<String>), String> {
+#[allow(clippy::type_complexity)]
+fn header(
+    r: &mut Lines<'_>,
+    rows: &str,
+) -> Result<(Option<f64>, u64, usize, Vec<String>, Option<BoxBounds>), String> {
     let mut time = None;
+    let mut bounds = None;
     let mut step = None;
     let mut count = None;
     loop {
@@ -282,10 +295,23 @@ fn header(r: &mut Lines<'_>, rows: &str) -> Result<(Option<f64>, u64, usize, Vec
                 v.parse::<usize>()
                     .map_err(|_| r.err(format!("the count `{v}` is not a whole number")))?,
             );
-        } else if item.starts_with("BOX BOUNDS") {
-            for _ in 0..3 {
-                r.next("a box bound")?;
+        } else if let Some(flags) = item.strip_prefix("BOX BOUNDS") {
+            let flags: Vec<&str> = flags.split_whitespace().collect();
+            let mut b = [(0.0, 0.0, false); 3];
+            for (k, bk) in b.iter_mut().enumerate() {
+                let l = r.next("a box bound")?;
+                let v: Vec<f64> = l
+                    .split_whitespace()
+                    .take(2)
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| r.err(format!("the box bound `{l}` is not two numbers")))?;
+                if v.len() != 2 {
+                    return Err(r.err(format!("the box bound `{l}` is not two numbers")));
+                }
+                *bk = (v[0], v[1], flags.get(k) == Some(&"pp"));
             }
+            bounds = Some(b);
         } else if let Some(cols) = item.strip_prefix(rows) {
             let step = step.ok_or_else(|| r.err("no ITEM: TIMESTEP before the rows"))?;
             let count = count.ok_or_else(|| r.err("no ITEM: NUMBER OF ... before the rows"))?;
@@ -294,6 +320,7 @@ fn header(r: &mut Lines<'_>, rows: &str) -> Result<(Option<f64>, u64, usize, Vec
                 step,
                 count,
                 cols.split_whitespace().map(String::from).collect(),
+                bounds,
             ));
         } else {
             return Err(r.err(format!("unexpected `ITEM: {item}`")));
@@ -348,7 +375,7 @@ pub fn read_particles(path: &Path) -> Result<Vec<Particles>, String> {
     let mut out: Vec<Particles> = Vec::new();
     let mut buf = Vec::new();
     while !r.done() {
-        let (time, step, n, cols) = header(&mut r, "ATOMS")?;
+        let (time, step, n, cols, _) = header(&mut r, "ATOMS")?;
         let c: Vec<usize> = ["id", "radius", "mass", "x", "y", "z", "vx", "vy", "vz"]
             .iter()
             .map(|name| column(&r, &cols, name))
@@ -396,12 +423,16 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Pairs>, String> {
     let mut out: Vec<Pairs> = Vec::new();
     let mut buf = Vec::new();
     while !r.done() {
-        let (time, step, n, cols) = header(&mut r, "ENTRIES")?;
+        let (time, step, n, cols, bounds) = header(&mut r, "ENTRIES")?;
         let ours = cols.iter().any(|c| c == "id1");
-        let names: &[&str] = if ours {
-            &["id1", "id2", "fx", "fy", "fz", "fn"]
+        let liggghts = cols.iter().any(|c| c.starts_with("c_pg["));
+        let lig_names: Vec<String> = (1..=16).map(|k| format!("c_pg[{k}]")).collect();
+        let names: Vec<&str> = if ours {
+            vec!["id1", "id2", "fx", "fy", "fz", "fn"]
+        } else if liggghts {
+            lig_names.iter().map(String::as_str).collect()
         } else {
-            &[
+            vec![
                 "c_pp[1]", "c_pp[2]", "c_pf[1]", "c_pf[2]", "c_pf[3]", "c_pf[4]", "c_pf[5]",
                 "c_pf[6]", "c_pf[7]", "c_pf[8]",
             ]
@@ -424,6 +455,36 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Pairs>, String> {
                     Err(r.err(format!("atom id {v} is not a whole number")))
                 }
             };
+            if liggghts {
+                // compute pair/gran/local pos id force delta contactPoint: x_i (1-3), x_j (4-6),
+                // ids (7, 8), periodic flag (9), force on i (10-12), overlap (13), contact
+                // point (14-16); the normal from x_i to the contact point, nearest image
+                let g = |k: usize| buf[c[k - 1]];
+                let mut d = [g(14) - g(1), g(15) - g(2), g(16) - g(3)];
+                if let Some(b) = bounds {
+                    for (k, dk) in d.iter_mut().enumerate() {
+                        let (lo, hi, periodic) = b[k];
+                        let len = hi - lo;
+                        if periodic && len > 0.0 {
+                            *dk -= len * (*dk / len).round();
+                        }
+                    }
+                }
+                let dn = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                if !(dn > 0.0) {
+                    return Err(r.err("the contact point is at the first atom's centre"));
+                }
+                let f = [g(10), g(11), g(12)];
+                p.entries.push(PairEntry {
+                    id1: id(g(7))?,
+                    id2: Some(id(g(8))?),
+                    force: f,
+                    normal_force: -(f[0] * d[0] + f[1] * d[1] + f[2] * d[2]) / dn,
+                    dist_m: None,
+                    overlap_m: Some(g(13)),
+                });
+                continue;
+            }
             let (id1, id2) = (id(buf[c[0]])?, id(buf[c[1]])?);
             let e = if ours {
                 PairEntry {
@@ -432,6 +493,7 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Pairs>, String> {
                     force: [buf[c[2]], buf[c[3]], buf[c[4]]],
                     normal_force: buf[c[5]],
                     dist_m: None,
+                    overlap_m: None,
                 }
             } else {
                 PairEntry {
@@ -444,6 +506,7 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Pairs>, String> {
                     ],
                     normal_force: buf[c[3]],
                     dist_m: Some(buf[c[2]]),
+                    overlap_m: None,
                 }
             };
             p.entries.push(e);

@@ -45,6 +45,8 @@ pub struct SpreadDeck {
     pub data: String,
     /// `run.sh`.
     pub run_sh: String,
+    /// Other files of the deck (name, contents): the LIGGGHTS deck's blade meshes.
+    pub extra: Vec<(String, String)>,
     /// Spheres in the deck.
     pub particles: usize,
     /// Steps of the whole run.
@@ -53,22 +55,46 @@ pub struct SpreadDeck {
     pub dt_s: f64,
 }
 
-/// The scenario's features that LAMMPS' granular package cannot express, as one error naming
-/// the key and the reason.
-pub fn refuse(spec: &SpreadSpec) -> Result<(), String> {
-    let no = |key: &str, why: &str| Err(format!("cannot export to LAMMPS: key '{key}': {why}"));
+/// The scenario's features that neither engine's granular laws express (electrostatics,
+/// capillary bridges, clumps), as one error naming the key; `engine` names the target.
+pub(super) fn refuse_common(spec: &SpreadSpec, engine: &str) -> Result<(), String> {
+    let no = |key: &str, why: &str| Err(format!("cannot export to {engine}: key '{key}': {why}"));
     if spec.electrostatics == Electrostatics::On {
         return no(
             "electrostatics",
-            "\"on\": charges, the field stage and the conducting-particle forces have no LAMMPS granular equivalent",
+            &format!("\"on\": charges, the field stage and the conducting-particle forces have no {engine} granular equivalent"),
         );
     }
     if spec.capillary.relative_humidity > 0.0 {
         return no(
             "capillary.relative_humidity",
-            "capillary bridges are not a LAMMPS granular law (set it to 0 to export)",
+            &format!("capillary bridges are not a {engine} granular law (set it to 0 to export)"),
         );
     }
+    Ok(())
+}
+
+/// The scenario's clumps, refused naming `powder.shape`.
+pub(super) fn refuse_clumps(
+    spec: &SpreadSpec,
+    w: &dem::world::World,
+    engine: &str,
+    how: &str,
+) -> Result<(), String> {
+    if !w.clumps.is_empty() {
+        return Err(format!(
+            "cannot export to {engine}: key 'powder.shape': \"{}\" builds multi-sphere clumps, which {how} (use \"spheres\")",
+            spec.powder.shape
+        ));
+    }
+    Ok(())
+}
+
+/// The scenario's features that LAMMPS' granular package cannot express, as one error naming
+/// the key and the reason.
+pub fn refuse(spec: &SpreadSpec) -> Result<(), String> {
+    let no = |key: &str, why: &str| Err(format!("cannot export to LAMMPS: key '{key}': {why}"));
+    refuse_common(spec, "LAMMPS")?;
     if spec.powder.cohesion == CohesionLaw::Sjkr {
         return no(
             "powder.cohesion",
@@ -85,7 +111,7 @@ pub fn refuse(spec: &SpreadSpec) -> Result<(), String> {
 }
 
 /// The first step at or after time `t` (s) at time step `dt`; `None` for +∞.
-fn step_at(t: f64, dt: f64) -> Option<u64> {
+pub(super) fn step_at(t: f64, dt: f64) -> Option<u64> {
     if t == f64::INFINITY {
         None
     } else if t <= 0.0 {
@@ -95,6 +121,66 @@ fn step_at(t: f64, dt: f64) -> Option<u64> {
     }
 }
 
+/// A gate of the deck: its index in `[[process.gates]]`, id, the step its wall is added at and
+/// the step it is removed at (`None`: never).
+pub(super) struct GateSteps {
+    pub index: usize,
+    pub id: String,
+    pub on: u64,
+    pub off: Option<u64>,
+}
+
+/// The gates that act during a run of `end` steps of `dt` (s).
+pub(super) fn gate_steps(spec: &SpreadSpec, dt: f64, end: u64) -> Vec<GateSteps> {
+    spec.process
+        .gates
+        .iter()
+        .enumerate()
+        .filter_map(|(i, g)| {
+            let on = step_at(g.active_s[0], dt)?;
+            let off = step_at(g.active_s[1], dt);
+            (on < end && off.is_none_or(|o| o > on)).then(|| GateSteps {
+                index: i,
+                id: format!("gate{}", i + 1),
+                on,
+                off,
+            })
+        })
+        .collect()
+}
+
+/// The steps the run is split at: the phases' ends `s0`, `s1`, `end` and the gates' steps.
+pub(super) fn run_stops(s0: u64, s1: u64, end: u64, gates: &[GateSteps]) -> Vec<u64> {
+    let mut stops: Vec<u64> = vec![s0, s1, end];
+    for g in gates {
+        stops.push(g.on);
+        stops.extend(g.off.filter(|&o| o < end));
+    }
+    stops.retain(|&s| s <= end);
+    stops.sort_unstable();
+    stops.dedup();
+    stops
+}
+
+/// The equal-style variables of the spread phase's dump steps (`v_dumpnext`: the next step a
+/// recorder samples, every `every` steps (samples), every `frame_every` (frames) and the phase's
+/// last, `s0`..`s1`; past the phase a step beyond the run). Both engines' syntax.
+pub(super) fn dump_step_variables(
+    s0: u64,
+    s1: u64,
+    end: u64,
+    every: u64,
+    frame_every: u64,
+) -> String {
+    format!(
+        "# the spread phase's dump steps: every {every} steps (samples), every {frame_every} (frames) and its last\n\
+         variable dumpsample equal \"{s0}+(floor((step-{s0})/{every})+1)*{every}\"\n\
+         variable dumpframe equal \"{s0}+(floor((step-{s0})/{frame_every})+1)*{frame_every}\"\n\
+         variable dumpfirst equal \"(v_dumpsample<v_dumpframe)*v_dumpsample+(v_dumpsample>=v_dumpframe)*v_dumpframe\"\n\
+         variable dumpnext equal \"(step<{s1})*((v_dumpfirst<{s1})*v_dumpfirst+(v_dumpfirst>={s1})*{s1})+(step>={s1})*({end}+1000000000)\"\n"
+    )
+}
+
 /// The deck of `spec`, or why it cannot be written.
 pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
     spec.validate()?;
@@ -102,12 +188,12 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
     let pile = run::insertion(spec)?;
     let st = run::set_up(spec, pile, &RunOptions::default())?;
     let w = &st.world;
-    if !w.clumps.is_empty() {
-        return Err(format!(
-            "cannot export to LAMMPS: key 'powder.shape': \"{}\" builds multi-sphere clumps, which LAMMPS granular would need fix rigid for (use \"spheres\")",
-            spec.powder.shape
-        ));
-    }
+    refuse_clumps(
+        spec,
+        w,
+        "LAMMPS",
+        "LAMMPS granular would need fix rigid for",
+    )?;
     dx::refuse_unmapped_contacts(w)?;
     let types = dx::particle_types(w);
     let l = &st.layout;
@@ -173,16 +259,7 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         );
     };
     // gates: (index, region id, on step, off step)
-    let gates: Vec<(usize, String, u64, Option<u64>)> = q
-        .gates
-        .iter()
-        .enumerate()
-        .filter_map(|(i, g)| {
-            let on = step_at(g.active_s[0], dt)?;
-            let off = step_at(g.active_s[1], dt);
-            (on < end && off.is_none_or(|o| o > on)).then(|| (i, format!("gate{}", i + 1), on, off))
-        })
-        .collect();
+    let gates = gate_steps(spec, dt, end);
     let gate_wall = |i: usize| &w.walls[w.walls.len() - q.gates.len() + i];
     let add_gate = |f: &mut String, i: usize, id: &str| -> Result<(), String> {
         let g = &q.gates[i];
@@ -221,27 +298,23 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         "compute pp all property/local patom1 patom2\ncompute pf all pair/local dist force fx fy fz p1 p2 p3"
     );
     let (every, frame_every) = (l.sample_every, l.frame_every);
+    f.push_str(&dump_step_variables(s0, s1, end, every, frame_every));
     let _ = writeln!(
         f,
-        "# the spread phase's dump steps: every {every} steps (samples), every {frame_every} (frames) and its last\n\
-         variable dumpsample equal \"{s0}+(floor((step-{s0})/{every})+1)*{every}\"\n\
-         variable dumpframe equal \"{s0}+(floor((step-{s0})/{frame_every})+1)*{frame_every}\"\n\
-         variable dumpfirst equal \"(v_dumpsample<v_dumpframe)*v_dumpsample+(v_dumpsample>=v_dumpframe)*v_dumpframe\"\n\
-         variable dumpnext equal \"(step<{s1})*((v_dumpfirst<{s1})*v_dumpfirst+(v_dumpfirst>={s1})*{s1})+(step>={s1})*({end}+1000000000)\"\n\
-         variable bladex equal \"{vb:.17e}*((step<{s1})*step+(step>={s1})*{s1}-{s0})*{dt:.17e}\""
+        "variable bladex equal \"{vb:.17e}*((step<{s1})*step+(step>={s1})*{s1}-{s0})*{dt:.17e}\""
     );
     let particle_cols = dumps::PARTICLE_COLUMNS;
     let modify = "modify sort id time yes format float %.17g";
     let events = |f: &mut String, at: u64| -> Result<(), String> {
-        for (i, id, on, off) in &gates {
-            if *off == Some(at) && *on < at {
-                let _ = writeln!(f, "# gate `{}` removed", gate_wall(*i).name);
-                f.push_str(&dx::unfix_walls(&types, id));
+        for g in &gates {
+            if g.off == Some(at) && g.on < at {
+                let _ = writeln!(f, "# gate `{}` removed", gate_wall(g.index).name);
+                f.push_str(&dx::unfix_walls(&types, &g.id));
             }
         }
-        for (i, id, on, _) in &gates {
-            if *on == at {
-                add_gate(f, *i, id)?;
+        for g in &gates {
+            if g.on == at {
+                add_gate(f, g.index, &g.id)?;
             }
         }
         if at == s0 {
@@ -285,14 +358,7 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         }
         Ok(())
     };
-    let mut stops: Vec<u64> = vec![s0, s1, end];
-    for (_, _, on, off) in &gates {
-        stops.push(*on);
-        stops.extend(off.filter(|&o| o < end));
-    }
-    stops.retain(|&s| s <= end);
-    stops.sort_unstable();
-    stops.dedup();
+    let stops = run_stops(s0, s1, end, &gates);
     let mut at = 0u64;
     events(&mut f, 0)?;
     for s in stops {
@@ -307,6 +373,7 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         input: f,
         data: dx::data_file(w, &types),
         run_sh: dx::run_sh(),
+        extra: Vec::new(),
         particles: w.spheres.len(),
         steps: end,
         dt_s: dt,
@@ -317,11 +384,13 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
 pub fn write(deck: &SpreadDeck, dir: &std::path::Path) -> Result<Vec<String>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut out = Vec::new();
-    for (name, text) in [
+    let files = [
         ("in.tribospread", &deck.input),
         ("particles.data", &deck.data),
         ("run.sh", &deck.run_sh),
-    ] {
+    ];
+    let extra = deck.extra.iter().map(|(n, t)| (n.as_str(), t));
+    for (name, text) in files.into_iter().chain(extra) {
         let p = dir.join(name);
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
         out.push(p.display().to_string());

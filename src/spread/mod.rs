@@ -62,6 +62,7 @@ pub mod config;
 pub mod dumps;
 pub mod electrostatics;
 pub mod export;
+pub mod export_liggghts;
 pub mod measurements;
 pub mod plot;
 pub mod powder;

@@ -300,9 +300,9 @@ fn export_refuses_what_lammps_cannot_express_naming_the_key() {
             "--scenario",
             s(&tiny()),
             "--export",
-            "liggghts",
+            "gromacs",
             s(&dir.join("deck")),
         ],
-        &["--export liggghts", "lammps"],
+        &["--export gromacs", "lammps", "liggghts"],
     );
 }

@@ -22,10 +22,14 @@ tribospread spread --preset ga --scale standard --out std-ga          # checkpoi
 tribospread spread --preset ga --scale standard --out std-ga --resume # after a kill: goes on, loses nothing\n  \
 tribospread spread --scenario data/spread/scenarios/tiny_spheres.toml --export lammps deck\n  \
 bash deck/run.sh 2 && tribospread measure deck --scenario data/spread/scenarios/tiny_spheres.toml\n  \
+tribospread spread --scenario data/spread/scenarios/tiny_sjkr.toml --export liggghts lig && bash lig/run.sh 2\n  \
 tribospread spread --scenario data/spread/scenarios/tiny_spheres.toml --out ours --dumps && tribospread measure ours --scenario data/spread/scenarios/tiny_spheres.toml\n\n\
 --export lammps DIR writes in.tribospread, particles.data and run.sh (mpirun -np N) for the same pile,\n\
 walls, blade, gates, phases and contact laws, and runs nothing; what LAMMPS granular cannot express\n\
-(clumps, electrostatics, capillary bridges, SJKR, the EPSD rolling law) is refused naming the key."
+(clumps, electrostatics, capillary bridges, SJKR, the EPSD rolling law) is refused naming the key.\n\
+--export liggghts DIR writes the same for LIGGGHTS (pair gran hertz, tangential history, cohesion\n\
+sjkr, rolling_friction epsd3; the blade as moving meshes blade_*.stl); it refuses clumps,\n\
+electrostatics, capillary bridges and DMT cohesion (use powder.cohesion = \"sjkr\" or \"off\")."
 )]
 pub struct Args {
     /// Built-in preset: ga, prep, p-size, p-shape, p-friction or p-cohesion.
@@ -68,7 +72,8 @@ pub struct Args {
     /// equals the uninterrupted run's.
     #[arg(long, requires = "out")]
     pub resume: bool,
-    /// Write a LAMMPS deck of the scenario instead of running it: `--export lammps DIR`.
+    /// Write a LAMMPS or LIGGGHTS deck of the scenario instead of running it: `--export lammps
+    /// DIR` or `--export liggghts DIR`.
     #[arg(long, num_args = 2, value_names = ["ENGINE", "DIR"])]
     pub export: Option<Vec<String>>,
     /// With --out: write the particle and pair-force dumps (dump.settled, dump.spread,

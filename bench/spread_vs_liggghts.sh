@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# One blade-spreading case (bench/spread/vs_liggghts.toml: 2000 PREP spheres, Hertz-Mindlin,
+# Coulomb friction, EPSD rolling resistance, SJKR cohesion, glass sides) in this engine (1 and 2
+# threads) and, exported (`spread --export liggghts`), in LIGGGHTS-PUBLIC 3.8 on 1 and 2 MPI
+# ranks; every run measured by `tribospread measure` (the code `spread` measures with): the
+# observables side by side and particle-steps per second per core of each.
+#
+# Runs one after the other on the same machine. Particle-steps/s = spheres x steps of the whole
+# run (settle, spread, relax) / wall time of the run's command (this engine: `spread --dumps`,
+# its measure phase and outputs included; LIGGGHTS: `bash run.sh N`, its dumps included); per
+# core: divided by the threads or ranks. This engine's runs at 1 and 2 threads are the same run
+# (bit-identical), so only one column of its observables is printed.
+#
+# usage: bench/spread_vs_liggghts.sh     (SCN=scenario.toml, BIN=path/to/tribospread to change)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+SCN=${SCN:-$ROOT/bench/spread/vs_liggghts.toml}
+OUT=${OUT:-$ROOT/bench/out/spread_vs_liggghts}
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -p tribospread >&2
+  BIN="$ROOT/target/release/tribospread"
+fi
+command -v liggghts >/dev/null 2>&1 || {
+  echo "bench/spread_vs_liggghts.sh: \`liggghts\` is not on the PATH (Debian package liggghts)" >&2
+  exit 2
+}
+# Open MPI refuses to start as root without these (a container's usual user)
+if [ "$(id -u)" = 0 ]; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+fi
+rm -rf "$OUT"
+mkdir -p "$OUT"
+
+wall() { # label command...: runs it, appends "label wall_s" to $OUT/walls
+  local label=$1 t0 t1
+  shift
+  t0=$(date +%s.%N)
+  "$@" >"$OUT/$label.stdout" 2>"$OUT/$label.stderr"
+  t1=$(date +%s.%N)
+  echo "$label $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}')" >>"$OUT/walls"
+}
+
+"$BIN" spread --scenario "$SCN" --export liggghts "$OUT/deck" >"$OUT/export.txt"
+steps=$(sed -n 's/.* \([0-9]*\) steps of .*/\1/p' "$OUT/export.txt")
+spheres=$(sed -n 's/.*: \([0-9]*\) spheres, .*/\1/p' "$OUT/export.txt")
+cp -r "$OUT/deck" "$OUT/liggghts_np1"
+cp -r "$OUT/deck" "$OUT/liggghts_np2"
+
+echo "load average before the runs: $(cut -d' ' -f1-3 /proc/loadavg)"
+wall ours_t1 env RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$SCN" --out "$OUT/ours_t1" --dumps --json
+wall ours_t2 env RAYON_NUM_THREADS=2 "$BIN" spread --scenario "$SCN" --out "$OUT/ours" --dumps --json
+wall liggghts_np1 bash "$OUT/liggghts_np1/run.sh" 1
+wall liggghts_np2 bash "$OUT/liggghts_np2/run.sh" 2
+echo "load average after the runs: $(cut -d' ' -f1-3 /proc/loadavg)"
+for run in ours liggghts_np1 liggghts_np2; do
+  "$BIN" measure "$OUT/$run" --scenario "$SCN" --json >"$OUT/$run.measure.json"
+done
+
+python3 - "$OUT" "$steps" "$spheres" "$SCN" <<'PY'
+import json, sys
+out, steps, spheres, scn = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+runs = ["ours", "liggghts_np1", "liggghts_np2"]
+names = {"ours": "tribospread", "liggghts_np1": "LIGGGHTS 1 rank", "liggghts_np2": "LIGGGHTS 2 ranks"}
+m = {r: json.load(open(f"{out}/{r}.measure.json")) for r in runs}
+walls = dict(l.split() for l in open(f"{out}/walls"))
+def get(v, path):
+    for k in path.split("."):
+        v = v.get(k) if isinstance(v, dict) else None
+    return v
+rows = [
+    ("packing density [%]", "packing_density_pct"),
+    ("packing density sd over sub-windows [%]", "packing_density_sd_pct"),
+    ("Sa [um]", "sa_um"),
+    ("pore area fraction [-]", "pore_area_fraction"),
+    ("bed mass, passed under the blade [mg]", "mass_balance.bed_mg"),
+    ("pile mass [mg]", "mass_balance.pile_mg"),
+    ("lost mass [mg]", "mass_balance.lost_mg"),
+    ("mass flow per bin mean [ug]", "mass_flow_mean_ug"),
+    ("mass flow per bin sd [ug]", "mass_flow_sd_ug"),
+    ("contact force mean RoI-f [uN]", "contact_force_mean_uN"),
+    ("F_c-90 RoI-f [uN]", "fc90_uN"),
+    ("r(F_c-90, mass flow) [-]", "fc90_mass_flow_correlation"),
+    ("avalanche angle [deg]", "avalanche_angle_deg"),
+    ("settled pile angle [deg]", "settled_pile_angle_deg"),
+    ("agglomerates [-]", "agglomerates"),
+]
+fmt = lambda v: "n/a" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+print(f"Scenario `{scn.split('/')[-1]}`: {spheres} spheres, {steps} steps (settle, spread, relax).")
+print()
+print("| observable | " + " | ".join(names[r] for r in runs) + " |")
+print("|---|" + "---:|" * len(runs))
+for label, key in rows:
+    print(f"| {label} | " + " | ".join(fmt(get(m[r], key)) for r in runs) + " |")
+print()
+print("| run | cores | wall time [s] | particle-steps/s | particle-steps/s per core |")
+print("|---|---:|---:|---:|---:|")
+for r, label, cores in [("ours_t1", "tribospread, 1 thread", 1), ("ours_t2", "tribospread, 2 threads", 2),
+                        ("liggghts_np1", "LIGGGHTS, 1 MPI rank", 1), ("liggghts_np2", "LIGGGHTS, 2 MPI ranks", 2)]:
+    w = float(walls[r])
+    ps = spheres * steps / w
+    print(f"| {label} | {cores} | {w:.2f} | {ps:.3e} | {ps / cores:.3e} |")
+un = {r: m[r].get("unavailable") for r in runs if m[r].get("unavailable")}
+if un:
+    print()
+    print(f"Unavailable from the dumps: {un}")
+PY

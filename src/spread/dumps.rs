@@ -642,4 +642,64 @@ mod tests {
         );
         std::fs::remove_dir_all(&dir).unwrap();
     }
+
+    #[test]
+    fn liggghts_pair_rows_give_the_signed_normal_force_across_a_periodic_side() {
+        let dir =
+            std::env::temp_dir().join(format!("tribospread-dumps-lig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("dump.pairs");
+        let cols: Vec<String> = (1..=16).map(|k| format!("c_pg[{k}]")).collect();
+        // pair 1: i just below y = 0 (box 0..1, periodic), written wrapped at y = 0.995, the
+        // contact point unwrapped at y = 0.005: the nearest image gives n̂ = +y, and a
+        // repulsive force on i along −y; pair 2: attraction (SJKR) along +x on i, j at +x;
+        // pair 3: no overlap (left out)
+        let rows = [
+            "0.5 0.995 0.5 0.5 0.015 0.5 1 2 1 0 -3e-6 0 2e-2 0.5 0.005 0.5",
+            "0.2 0.2 0.2 0.3 0.2 0.2 3 4 0 1e-7 0 0 1e-3 0.25 0.2 0.2",
+            "0.2 0.2 0.2 0.3 0.2 0.2 3 1 0 0 0 0 -1e-3 0.25 0.2 0.2",
+        ];
+        std::fs::write(
+            &p,
+            format!(
+                "ITEM: TIMESTEP\n9\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS ff pp ff\n0 1\n0 1\n0 1\nITEM: ENTRIES {}\n{}\n",
+                cols.join(" "),
+                rows.join("\n")
+            ),
+        )
+        .unwrap();
+        let pairs = read_pairs(&p).unwrap();
+        let e = &pairs[0].entries;
+        assert_eq!(e.len(), 3);
+        assert_eq!((e[0].id1, e[0].id2), (1, Some(2)));
+        assert!(
+            (e[0].normal_force - 3e-6).abs() < 1e-18,
+            "{}",
+            e[0].normal_force
+        );
+        assert_eq!(e[0].force, [0.0, -3e-6, 0.0]);
+        assert!(
+            (e[1].normal_force + 1e-7).abs() < 1e-19,
+            "{}",
+            e[1].normal_force
+        );
+        let ps = Particles {
+            step: 9,
+            time: None,
+            ids: vec![1, 2, 3, 4],
+            x: vec![
+                [0.5, 0.99, 0.5],
+                [0.5, 0.01, 0.5],
+                [0.2; 3],
+                [0.3, 0.2, 0.2],
+            ],
+            v: vec![[0.0; 3]; 4],
+            r: vec![0.02; 4],
+            m: vec![1.0; 4],
+        };
+        let c = pairs[0].contacts(&ps, &p).unwrap();
+        assert_eq!(c.len(), 2, "the pair without overlap is left out");
+        assert_eq!((c[0].i, c[0].j), (0, Some(1)));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

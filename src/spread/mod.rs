@@ -63,6 +63,7 @@ pub mod data_files;
 pub mod dumps;
 pub mod electrostatics;
 pub mod export;
+pub mod export_liggghts;
 pub mod measurements;
 pub mod plot;
 pub mod powder;

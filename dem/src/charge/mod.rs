@@ -150,6 +150,10 @@ pub struct ChargeStage {
     correction: Vec<f64>,
     /// δ of the solve before the last (the extrapolation's second point).
     correction_prev: Vec<f64>,
+    /// δ of the solve before that (the third point of the conductor model's quadratic
+    /// extrapolation; empty otherwise).
+    #[serde(default)]
+    correction_prev2: Vec<f64>,
     /// Steps since the last relaxation (with `relax_every` > 1).
     window: u32,
     /// Charge each wall holds, C (what the particles left on a floating wall; 0 for the others).
@@ -280,6 +284,7 @@ impl ChargeStage {
             solves: 0,
             correction: Vec::new(),
             correction_prev: Vec::new(),
+            correction_prev2: Vec::new(),
             window: 0,
             wall_charge_c: vec![0.0; nw],
             pair_mutual: Vec::new(),
@@ -318,6 +323,14 @@ impl ChargeStage {
                     n
                 }
             ];
+            let mut dp2 = vec![
+                0.0;
+                if self.correction_prev2.is_empty() {
+                    0
+                } else {
+                    n
+                }
+            ];
             let mut ws = vec![ContactCharge::default(); n * nw];
             let mut wa = vec![false; n * nw];
             let mut wg = vec![0.0; if self.wall_g_dt.is_empty() { 0 } else { n * nw }];
@@ -331,6 +344,9 @@ impl ChargeStage {
                     }
                     if let Some(d) = dp.get_mut(i) {
                         *d = self.correction_prev.get(o).copied().unwrap_or(0.0);
+                    }
+                    if let Some(d) = dp2.get_mut(i) {
+                        *d = self.correction_prev2.get(o).copied().unwrap_or(0.0);
                     }
                     if (o + 1) * nw <= self.walls.len() {
                         ws[i * nw..(i + 1) * nw].copy_from_slice(&self.walls[o * nw..(o + 1) * nw]);
@@ -348,6 +364,7 @@ impl ChargeStage {
             self.contacts = ct;
             self.correction = dv;
             self.correction_prev = dp;
+            self.correction_prev2 = dp2;
             self.walls = ws;
             self.wall_active = wa;
             self.wall_g_dt = wg;
@@ -809,9 +826,27 @@ impl ChargeStage {
                 // a window's ∫G dt: the pairwise coefficients of each edge computed here
                 relax_pairwise(&mut s.charge, &sc.cap, &sc.net, h, &mut sc.relax)
             } else {
-                // start from the linear extrapolation 2 δ_n − δ_(n−1) of the last two corrections
-                let (d, p) = (&mut self.correction, &mut self.correction_prev);
-                if p.len() == d.len() {
+                // start from the linear extrapolation 2 δ_n − δ_(n−1) of the last two corrections;
+                // the conductor model (its contacts relax over many steps, τ = C_m/G, so that
+                // δ changes smoothly) from the quadratic 3 δ_n − 3 δ_(n−1) + δ_(n−2) once
+                // three are held
+                let (d, p, p2) = (
+                    &mut self.correction,
+                    &mut self.correction_prev,
+                    &mut self.correction_prev2,
+                );
+                let quadratic = conductor.is_some();
+                if quadratic && p.len() == d.len() && p2.len() == d.len() {
+                    for ((d, p), p2) in d.iter_mut().zip(p.iter_mut()).zip(p2.iter_mut()) {
+                        let g = 3.0 * (*d - *p) + *p2;
+                        *p2 = *p;
+                        *p = *d;
+                        *d = g;
+                    }
+                } else if p.len() == d.len() {
+                    if quadratic {
+                        p2.clone_from(p);
+                    }
                     for (d, p) in d.iter_mut().zip(p.iter_mut()) {
                         let g = 2.0 * *d - *p;
                         *p = *d;

@@ -8,7 +8,9 @@
 //!
 //! The near pairs and their matrices (tabulated, [`crate::laws::conductor_table`]) are
 //! refreshed with the field of the other charges, every `update_every` steps, and after a
-//! neighbour-list rebuild; the force is computed every step with the current charges and
+//! neighbour-list rebuild, each with the quadratic form of its force in the two charges
+//! (½ qᵀ P (∂C/∂s) P q, P = C⁻¹: three numbers, so that a step's force takes no division
+//! beyond the centre distance's); the force is computed every step with the current charges and
 //! positions, serially in list order (the result does not depend on the thread count). A
 //! touching pair (overlap ≥ 0: the films in contact) sits at the film gap whatever its overlap,
 //! so its matrix is exact while it stays in contact; a pair apart keeps the matrix of its gap at
@@ -30,7 +32,7 @@
 //! stay). The polarisation of the cores by the field of the other charges beyond these pairs
 //! is module `polarise` (induced dipoles).
 
-use crate::laws::conductor_table::{force_at_fixed_charge, pair_table};
+use crate::laws::conductor_table::pair_table;
 use crate::laws::conductors::sphere_plane_attraction;
 use crate::laws::conductors::Film;
 use crate::laws::COULOMB_K;
@@ -134,12 +136,57 @@ struct NearPair {
     dc: [[f64; 2]; 2],
 }
 
+/// What the force of one near pair needs every step: its bodies and the quadratic form of its
+/// force at fixed charge, F = m0 q_i² + 2 m1 q_i q_j + m2 q_j² (N/C²; M = ½ P (∂C/∂s) P with
+/// P = C⁻¹ the elastance, positive = repulsive), derived from its [`NearPair`] at the refresh.
+#[derive(Debug, Clone, Copy)]
+struct NearForce {
+    i: u32,
+    j: u32,
+    m: [f64; 3],
+    /// R_i + R_j, m: the films touch at centre distances up to it.
+    touch: f64,
+    /// The materials of i and j (their pair's cohesion factor scales a touching pair).
+    mat: [u16; 2],
+}
+
+impl NearForce {
+    /// The quadratic form of `p`'s force: ½ Vᵀ (∂C/∂s) V with V = P q is ½ qᵀ P (∂C/∂s) P q.
+    fn of(p: &NearPair, s: &Spheres) -> NearForce {
+        let c = &p.c;
+        let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+        let pm = [
+            [c[1][1] / det, -c[0][1] / det],
+            [-c[1][0] / det, c[0][0] / det],
+        ];
+        // D = (∂C/∂s) P, then M = ½ P D (symmetric: P and ∂C/∂s are)
+        let mut d = [[0.0; 2]; 2];
+        for (r, row) in d.iter_mut().enumerate() {
+            for (col, e) in row.iter_mut().enumerate() {
+                *e = p.dc[r][0] * pm[0][col] + p.dc[r][1] * pm[1][col];
+            }
+        }
+        let m = |r: usize, col: usize| 0.5 * (pm[r][0] * d[0][col] + pm[r][1] * d[1][col]);
+        let (i, j) = (p.i as usize, p.j as usize);
+        NearForce {
+            i: p.i,
+            j: p.j,
+            m: [m(0, 0), 0.5 * (m(0, 1) + m(1, 0)), m(1, 1)],
+            touch: s.radius[i] + s.radius[j],
+            mat: [s.material[i], s.material[j]],
+        }
+    }
+}
+
 /// The near pairs and their matrices, refreshed with the field (every `update_every` steps)
 /// and after a neighbour-list rebuild; part of the state (a resumed run holds the same
 /// matrices as the uninterrupted one).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(super) struct NearCache {
     pairs: Vec<NearPair>,
+    /// The force form of each of `pairs` (derived from them; rebuilt after a resume).
+    #[serde(skip)]
+    forces: Vec<NearForce>,
     /// Particles near the image plane at the refresh, with |∂C/∂s|/(2 C²) of their core against
     /// the plane across the film (1/(F·m)): the attraction at charge q is that times q².
     plate: Vec<(u32, f64)>,
@@ -198,6 +245,10 @@ fn refresh(
             }
         }
     }
+    cache.forces.clear();
+    cache
+        .forces
+        .extend(cache.pairs.iter().map(|p| NearForce::of(p, s)));
     cache.builds = nl.builds;
     cache.valid = true;
 }
@@ -234,29 +285,38 @@ pub(super) fn add_near_forces(
             }
         }
     }
+    if cache.forces.len() != cache.pairs.len() {
+        cache.forces.clear();
+        cache
+            .forces
+            .extend(cache.pairs.iter().map(|p| NearForce::of(p, s)));
+    }
     let mut count = 0;
-    for p in &cache.pairs {
+    let (x, q) = (&s.x, &s.charge);
+    for p in &cache.forces {
         let (i, j) = (p.i as usize, p.j as usize);
-        let (qi, qj) = (s.charge[i], s.charge[j]);
+        let (qi, qj) = (q[i], q[j]);
         if qi == 0.0 && qj == 0.0 {
             continue;
         }
-        let mut d = sub(s.x[j], s.x[i]);
+        let mut d = sub(x[j], x[i]);
         env.domain.min_image(&mut d);
-        let dist = dot(d, d).sqrt();
-        if dist == 0.0 {
+        let r2 = dot(d, d);
+        if r2 == 0.0 {
             continue;
         }
-        let f_cond = force_at_fixed_charge(&p.c, &p.dc, [qi, qj]);
-        let f_point = COULOMB_K * qi * qj / (dist * dist);
+        let dist = r2.sqrt();
+        let inv = 1.0 / dist;
+        let f_cond = p.m[0] * qi * qi + 2.0 * p.m[1] * qi * qj + p.m[2] * qj * qj;
+        let f_point = COULOMB_K * qi * qj * inv * inv;
         // touching films: the excess scaled like DMT's pull-off for a softened contact
-        let k = if dist <= s.radius[i] + s.radius[j] {
-            env.coeffs(s.material[i], s.material[j]).cohesion_factor
+        let k = if dist <= p.touch {
+            env.coeffs(p.mat[0], p.mat[1]).cohesion_factor
         } else {
             1.0
         };
         // repulsive positive along i → j: j is pushed along +d, i along −d
-        let f = scale(d, k * (f_cond - f_point) / dist);
+        let f = scale(d, k * (f_cond - f_point) * inv);
         for a in 0..3 {
             s.force[j][a] += f[a];
             s.force[i][a] -= f[a];
@@ -264,4 +324,41 @@ pub(super) fn add_near_forces(
         count += 1;
     }
     count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::laws::conductor_table::force_at_fixed_charge;
+
+    /// The quadratic form of a pair's force equals ½ Vᵀ (∂C/∂s) V at V = C⁻¹ q.
+    #[test]
+    fn the_force_form_equals_the_force_at_fixed_charge() {
+        let table = pair_table();
+        let mut sp = Spheres::default();
+        for id in 0..2 {
+            sp.push(id, 0, [0.0; 3], [0.0; 3], [0.0; 3], 20e-6, 7970.0);
+        }
+        for &(a, b, gap) in &[
+            (20e-6, 20e-6, 3e-9),
+            (12e-6, 31e-6, 2e-8),
+            (40e-6, 15e-6, 4e-6),
+        ] {
+            let (c, dc) = table.matrix(a, b, gap);
+            let p = NearPair { i: 0, j: 1, c, dc };
+            let f = NearForce::of(&p, &sp);
+            for q in [[1e-14, 1e-14], [1e-14, 0.0], [0.0, -3e-14], [1e-14, -2e-15]] {
+                let want = force_at_fixed_charge(&c, &dc, q);
+                let got = f.m[0] * q[0] * q[0] + 2.0 * f.m[1] * q[0] * q[1] + f.m[2] * q[1] * q[1];
+                // against the size of its parts (a like-charge force crosses zero)
+                let size = f.m[0].abs() * q[0] * q[0]
+                    + 2.0 * (f.m[1] * q[0] * q[1]).abs()
+                    + f.m[2].abs() * q[1] * q[1];
+                assert!(
+                    (got - want).abs() <= 1e-12 * size,
+                    "{got} vs {want} (parts {size})"
+                );
+            }
+        }
+    }
 }

@@ -299,6 +299,7 @@ fn relax_network_from(
         }
     }
     apply_weighted(&s.v, capacitance, net, &s.we, &s.ws, &mut s.ap);
+    // the diagonal part of the first A p is formed in the same pass (p = z)
     let (mut rr, mut rz) = (0.0, 0.0);
     for i in 0..n {
         let r = rhs[i] - s.ap[i];
@@ -306,6 +307,7 @@ fn relax_network_from(
         s.r[i] = r;
         s.z[i] = z;
         s.p[i] = z;
+        s.ap[i] = capacitance[i] * z;
         rr += r * r;
         rz += r * z;
     }
@@ -319,7 +321,8 @@ fn relax_network_from(
                 relative_residual: rel,
             });
         }
-        apply_weighted(&s.p, capacitance, net, &s.we, &s.ws, &mut s.ap);
+        // A p: its diagonal part C p is in ap already (formed with p)
+        add_weighted(&s.p, net, &s.we, &s.ws, &mut s.ap);
         let pap = dot(&s.p, &s.ap);
         if pap <= 0.0 {
             break;
@@ -343,7 +346,9 @@ fn relax_network_from(
         let beta = rz_new / rz;
         rz = rz_new;
         for i in 0..n {
-            s.p[i] = s.z[i] + beta * s.p[i];
+            let p = s.z[i] + beta * s.p[i];
+            s.p[i] = p;
+            s.ap[i] = capacitance[i] * p;
         }
     }
     if let Some(d) = correction {
@@ -391,6 +396,15 @@ fn apply_weighted(v: &[f64], c: &[f64], net: &Network, we: &[f64], ws: &[f64], o
     for i in 0..n {
         out[i] = c[i] * v[i];
     }
+    add_weighted(v, net, we, ws, out);
+}
+
+/// out += (L_w + diag(w_s)) v: the off-diagonal and sink part of [`apply_weighted`], added to
+/// the diagonal part C v already in `out`.
+#[inline]
+fn add_weighted(v: &[f64], net: &Network, we: &[f64], ws: &[f64], out: &mut [f64]) {
+    let n = v.len();
+    let (v, out) = (&v[..n], &mut out[..n]);
     for ((&i, &j), &w) in net.ei.iter().zip(&net.ej).zip(we) {
         let (i, j) = (i as usize, j as usize);
         let f = w * (v[i] - v[j]);

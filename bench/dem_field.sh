@@ -20,7 +20,8 @@
 # stage timers (s) of `dem run --json`. Last lines: default_cost_ratio=X (charge_field / contact_only)
 # and default_field_cost_ratio=Y (charge_field without its charge timer / contact_only).
 #
-# usage: bench/dem_field.sh          (STEPS=300 to change; BIN=... to skip the build)
+# usage: bench/dem_field.sh          (STEPS=300 to change; BIN=... to skip the build;
+#        CASES="contact_only conductor_field" to run only those cases, contact_only always runs)
 #        MODE=cpu BIN=... [BEFORE=other-binary] bench/dem_field.sh
 #   the CPU-seconds measure instead: user CPU of a STEPS-step run minus that of a 1-step run
 #   (setup removed), median of REPEAT=3, cases (and the two binaries) interleaved; prints per
@@ -117,6 +118,8 @@ fi
 # contact_only, charge and charge_field are run interleaved (one of each per round), so that a
 # change of the machine's load between runs biases their ratios less.
 REPEAT=${REPEAT:-3}
+CASES=${CASES:-all}
+want() { [ "$CASES" = all ] || [ "$1" = contact_only ] || [[ " $CASES " == *" $1 "* ]]; }
 summ='import json,sys
 best=None
 for line in sys.stdin:
@@ -130,14 +133,18 @@ run() {
 }
 : > "$OUT/contact_only.jsonl"; : > "$OUT/charge.jsonl"; : > "$OUT/charge_field.jsonl"
 for _ in $(seq "$REPEAT"); do
-  for c in contact_only charge charge_field; do run "$OUT/$c.toml" 1 >> "$OUT/$c.jsonl"; done
+  for c in contact_only charge charge_field; do
+    if want "$c"; then run "$OUT/$c.toml" 1 >> "$OUT/$c.jsonl"; fi
+  done
 done
 read -r ref w0 c0 n0 i0 f0 q0 < <(python3 -c "$summ" < "$OUT/contact_only.jsonl")
 fmt='%-18s %14s %7s %8s %7s %7s %9s %9s %9s %9s %9s\n'
 row='%-18s %14.4g %7.3f %8.3f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n'
 printf "$fmt" case particle_steps_s cost_x cost_x_nc in_run_x in_run_f contact_s neigh_s integr_s field_s charge_s
 printf "$row" contact_only "$ref" 1 1 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
+dflt=-; dflt_nc=-; dflt_ir=-; dflt_irf=-; cond_x=-
 for c in charge charge_field conductor_field charge_field_r10 charge_field_k1 charge_direct_k1 charge_direct_k50; do
+  want "$c" || continue
   if [ -s "$OUT/$c.jsonl" ] && [ "$c" = charge -o "$c" = charge_field ]; then
     read -r r w cc nn ii ff qq < <(python3 -c "$summ" < "$OUT/$c.jsonl")
   else

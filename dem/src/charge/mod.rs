@@ -50,7 +50,9 @@
 //! from V = q/C + (2 δ_n − δ_(n−1)), the linear extrapolation of the last two solves'
 //! corrections δ = V⁺ − q/C (kept per particle, remapped by id when particles are re-ordered,
 //! saved in checkpoints). On the 10,000-sphere peer bed this takes 3.7 iterations per step
-//! against 6.9 from q/C at tolerance 1e-6, and 1.1 at 1e-4.
+//! against 6.9 from q/C at tolerance 1e-6, and 1.1 at 1e-4. The conductor model, whose
+//! contacts relax over many steps (τ = C_m/G), starts from the quadratic extrapolation
+//! V = q/C + (3 δ_n − 3 δ_(n−1) + δ_(n−2)) once three corrections are held.
 //!
 //! **Relaxation window** (`relax_every` = k > 1, default 1): the pair loop integrates each
 //! contact's conductance, ∫G dt (kept in the contact's state when it ends, until used); the

@@ -311,46 +311,14 @@ fn relax_network_from(
         rr += r * r;
         rz += r * z;
     }
-    let max_iter = 10 * n + 100;
-    let mut it = 0;
-    let mut rel = rr.sqrt() / qnorm;
-    while rel > tolerance {
-        if it >= max_iter {
-            return Err(RelaxError::NoConvergence {
-                iterations: it,
-                relative_residual: rel,
-            });
-        }
-        // A p: its diagonal part C p is in ap already (formed with p)
-        add_weighted(&s.p, net, &s.we, &s.ws, &mut s.ap);
-        let pap = dot(&s.p, &s.ap);
-        if pap <= 0.0 {
-            break;
-        }
-        let alpha = rz / pap;
-        let (mut rr_new, mut rz_new) = (0.0, 0.0);
-        for i in 0..n {
-            s.v[i] += alpha * s.p[i];
-            let r = s.r[i] - alpha * s.ap[i];
-            let z = r * s.diag[i];
-            s.r[i] = r;
-            s.z[i] = z;
-            rr_new += r * r;
-            rz_new += r * z;
-        }
-        rel = rr_new.sqrt() / qnorm;
-        it += 1;
-        if rel <= tolerance {
-            break;
-        }
-        let beta = rz_new / rz;
-        rz = rz_new;
-        for i in 0..n {
-            let p = s.z[i] + beta * s.p[i];
-            s.p[i] = p;
-            s.ap[i] = capacitance[i] * p;
-        }
-    }
+    let rel = rr.sqrt() / qnorm;
+    // a conductor network (strongly coupled by the mutual capacitances: more iterations) sums
+    // the iterations' reductions in four interleaved partial sums; the plain network in one
+    let (it, rel) = if conductor {
+        conjugate_gradients::<4>(s, capacitance, net, tolerance, qnorm, rz, rel)?
+    } else {
+        conjugate_gradients::<1>(s, capacitance, net, tolerance, qnorm, rz, rel)?
+    };
     if let Some(d) = correction {
         d.resize(n, 0.0);
         for i in 0..n {
@@ -386,6 +354,103 @@ fn relax_network_from(
         relative_residual: rel,
         to_ground_c: to_ground,
     })
+}
+
+/// The Jacobi-preconditioned CG iterations of [`relax_network`] from the state in `s` (v, r,
+/// z = p, ap = C p, the inverse diagonal in `diag`, the weights `we`, `ws`), with r·z = `rz`
+/// and the relative residual `rel` of the start, until `rel` ≤ `tolerance`: the iterations and
+/// the final relative residual. The reductions of an iteration are summed in `L` interleaved
+/// partial sums (element i in sum i mod L, the sums added in order at the end; `L` = 1 is the
+/// sequential sum), which breaks the chain of dependent additions for `L` > 1.
+fn conjugate_gradients<const L: usize>(
+    s: &mut RelaxScratch,
+    capacitance: &[f64],
+    net: &Network,
+    tolerance: f64,
+    qnorm: f64,
+    mut rz: f64,
+    mut rel: f64,
+) -> Result<(usize, f64), RelaxError> {
+    let n = capacitance.len();
+    let max_iter = 10 * n + 100;
+    let mut it = 0;
+    // the elements summed in full rounds of L, and the rest
+    let full = n / L * L;
+    while rel > tolerance {
+        if it >= max_iter {
+            return Err(RelaxError::NoConvergence {
+                iterations: it,
+                relative_residual: rel,
+            });
+        }
+        // A p: its diagonal part C p is in ap already (formed with p)
+        add_weighted(&s.p, net, &s.we, &s.ws, &mut s.ap);
+        let pap = if L == 1 {
+            dot(&s.p, &s.ap)
+        } else {
+            let (p, ap) = (&s.p[..n], &s.ap[..n]);
+            let mut acc = [0.0; L];
+            for c in (0..full).step_by(L) {
+                for (l, a) in acc.iter_mut().enumerate() {
+                    *a += p[c + l] * ap[c + l];
+                }
+            }
+            for i in full..n {
+                acc[i - full] += p[i] * ap[i];
+            }
+            lanes_sum(acc)
+        };
+        if pap <= 0.0 {
+            break;
+        }
+        let alpha = rz / pap;
+        let (mut rr_acc, mut rz_acc) = ([0.0; L], [0.0; L]);
+        {
+            let (v, r, z) = (&mut s.v[..n], &mut s.r[..n], &mut s.z[..n]);
+            let (p, ap, diag) = (&s.p[..n], &s.ap[..n], &s.diag[..n]);
+            let mut step = |i: usize, l: usize, rr: &mut [f64; L], rzs: &mut [f64; L]| {
+                v[i] += alpha * p[i];
+                let ri = r[i] - alpha * ap[i];
+                let zi = ri * diag[i];
+                r[i] = ri;
+                z[i] = zi;
+                rr[l] += ri * ri;
+                rzs[l] += ri * zi;
+            };
+            for c in (0..full).step_by(L) {
+                for l in 0..L {
+                    step(c + l, l, &mut rr_acc, &mut rz_acc);
+                }
+            }
+            for i in full..n {
+                step(i, i - full, &mut rr_acc, &mut rz_acc);
+            }
+        }
+        let (rr_new, rz_new) = (lanes_sum(rr_acc), lanes_sum(rz_acc));
+        rel = rr_new.sqrt() / qnorm;
+        it += 1;
+        if rel <= tolerance {
+            break;
+        }
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for i in 0..n {
+            let p = s.z[i] + beta * s.p[i];
+            s.p[i] = p;
+            s.ap[i] = capacitance[i] * p;
+        }
+    }
+    Ok((it, rel))
+}
+
+/// The partial sums of [`conjugate_gradients`] added in order.
+#[inline(always)]
+fn lanes_sum<const L: usize>(acc: [f64; L]) -> f64 {
+    let mut t = acc[0];
+    for a in &acc[1..] {
+        t += *a;
+    }
+    t
 }
 
 /// out = (C + L_w + diag(w_s)) v on a [`Network`] with the edge weights `we` and sink weights

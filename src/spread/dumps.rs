@@ -471,7 +471,7 @@ pub fn read_pairs(path: &Path) -> Result<Vec<Pairs>, String> {
                     }
                 }
                 let dn = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                if !(dn > 0.0) {
+                if dn.is_nan() || dn <= 0.0 {
                     return Err(r.err("the contact point is at the first atom's centre"));
                 }
                 let f = [g(10), g(11), g(12)];

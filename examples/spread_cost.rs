@@ -116,6 +116,14 @@ fn main() {
         let spec = SpreadSpec::preset(name).unwrap_or_else(|e| fail(&e.to_string()));
         let p = &spec.powder;
         let sh = powder::shapes(&p.shape, p.elongated_fraction).unwrap_or_else(|e| fail(&e));
+        // clump members are smaller than their body: the member scale of the preset's
+        // templates sets the smallest sphere (unit-diameter templates)
+        let r_member = sh
+            .templates
+            .iter()
+            .flat_map(|t| t.spheres.iter().map(|s| s.radius))
+            .fold(f64::INFINITY, f64::min)
+            .min(0.5);
         let members: f64 = sh
             .weights
             .iter()
@@ -141,6 +149,7 @@ fn main() {
             let bodies = mass / (p.density_kg_m3 * v_mean);
             let spheres = bodies * members;
             let d_small = d.iter().cloned().fold(f64::INFINITY, f64::min);
+            let r_small = d_small * r_member;
             for (mod_label, e) in [
                 (format!("{:.0} MPa (full scale)", e_full / 1e6), e_full),
                 (
@@ -148,15 +157,6 @@ fn main() {
                     p.youngs_modulus_pa,
                 ),
             ] {
-                // clump members are smaller than their body: the member scale of the preset's
-                // templates sets the smallest sphere (unit-diameter templates)
-                let r_member = sh
-                    .templates
-                    .iter()
-                    .flat_map(|t| t.spheres.iter().map(|s| s.radius))
-                    .fold(f64::INFINITY, f64::min)
-                    .min(0.5);
-                let r_small = d_small * r_member;
                 let dt = 0.2 * rayleigh_time(r_small, p.density_kg_m3, e, p.poisson);
                 let steps = (sim_time / dt).ceil();
                 let ps = spheres * steps;

@@ -435,6 +435,8 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         ..dem::contact::ContactModel::default()
     };
     let cohesions = [coh_pp, coh_steel, coh_glass];
+    // the per-pair tables span the set-up's three materials (powder, steel, glass)
+    let n_materials = glass as usize + 1;
     if cohesions.iter().all(|c| c.law == CohesionLaw::Off) {
         model.cohesion = false;
     }
@@ -443,7 +445,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         // touch
         let mut sj = dem::contact::sjkr::Sjkr::new(coh_pp.energy_density_j_m3);
         if p.has_pair_cohesion() {
-            let n = 3;
+            let n = n_materials;
             sj.set_pair(n, particle, particle, coh_pp.energy_density_j_m3);
             sj.set_pair(n, particle, steel, coh_steel.energy_density_j_m3);
             sj.set_pair(n, particle, glass, coh_glass.energy_density_j_m3);
@@ -464,7 +466,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
                     Some(t) => PairBridge::Angle(t.to_radians()),
                     None => PairBridge::Off,
                 };
-                c.set_pair(3, particle, m, bridge);
+                c.set_pair(n_materials, particle, m, bridge);
             }
         }
         model.extra.capillary = Some(c);

@@ -262,7 +262,7 @@ fn export_refuses_what_lammps_cannot_express_naming_the_key() {
         ),
         (
             ("shape = \"spheres\"", "shape = \"prep\""),
-            "'powder.shape'",
+            "'powder.clump_mass'",
         ),
     ] {
         let text = base.replacen(edit.0, edit.1, 1);
@@ -304,5 +304,144 @@ fn export_refuses_what_lammps_cannot_express_naming_the_key() {
             s(&dir.join("deck")),
         ],
         &["--export gromacs", "lammps", "liggghts"],
+    );
+}
+
+/// The example scenario with clumps: 150 GA bodies, members damped with the body's mass.
+fn tiny_clumps() -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/spread/scenarios/tiny_clumps.toml"
+    ))
+}
+
+#[test]
+fn clumps_export_as_rigid_bodies_and_measure_counts_bodies_as_the_run() {
+    let dir = common::fresh_scratch("spread-export-clumps");
+    // our own run: the dumps give each sphere's clump, and measure gives the run's numbers
+    let out = dir.join("ours");
+    let ran = json(&[
+        "spread",
+        "--scenario",
+        s(&tiny_clumps()),
+        "--out",
+        s(&out),
+        "--dumps",
+        "--json",
+    ]);
+    let head = std::fs::read_to_string(out.join("dump.final")).unwrap();
+    assert!(
+        head.contains("ITEM: ATOMS id type radius mass x y z vx vy vz mol"),
+        "the dumps carry the clump of each sphere"
+    );
+    let measured = json(&[
+        "measure",
+        s(&out),
+        "--scenario",
+        s(&tiny_clumps()),
+        "--json",
+    ]);
+    assert!(
+        num(&ran["bed_orientation"], "multi_sphere_bodies") > 0.0,
+        "clumps in the bed: {}",
+        ran["bed_orientation"]
+    );
+    assert_eq!(comparable(measured), comparable(ran), "the whole summary");
+    // dumps without the clump column are refused for a set-up with clumps
+    let cut = dir.join("cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    for f in ["dump.settled", "dump.spread", "dump.pairs", "dump.final"] {
+        let t = std::fs::read_to_string(out.join(f)).unwrap();
+        let t = t.replace(" mol\n", "\n");
+        let t: String = if f == "dump.pairs" {
+            t
+        } else {
+            t.lines()
+                .map(|l| {
+                    let w: Vec<&str> = l.split_whitespace().collect();
+                    if w.len() == 11 && !l.starts_with("ITEM") {
+                        w[..10].join(" ")
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+                + "\n"
+        };
+        std::fs::write(cut.join(f), t).unwrap();
+    }
+    fails_with(
+        &["measure", s(&cut), "--scenario", s(&tiny_clumps())],
+        &["dump.settled", "column `mol`"],
+    );
+
+    // the exported deck: rigid bodies, and LAMMPS keeps every body whole
+    let deck = dir.join("deck");
+    let o = run(&[
+        "spread",
+        "--scenario",
+        s(&tiny_clumps()),
+        "--export",
+        "lammps",
+        s(&deck),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let input = std::fs::read_to_string(deck.join("in.tribospread")).unwrap();
+    for needle in [
+        "read_data particles.data fix clumpmol NULL Molecules",
+        "fix clumps members rigid/small molecule infile bodies.txt",
+        "dump spread all custom 1 dump.spread id type radius mass x y z vx vy vz mol",
+    ] {
+        assert!(input.contains(needle), "the deck lacks `{needle}`");
+    }
+    let bodies = std::fs::read_to_string(deck.join("bodies.txt")).unwrap();
+    let n_clumps: usize = bodies
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    assert!(n_clumps > 0 && n_clumps <= 150, "{n_clumps} clumps");
+    if Command::new("lmp").arg("-h").output().is_err() {
+        let reason = "`lmp` is not on the PATH (Debian package `lammps`)";
+        if std::env::var("TRIBOSPREAD_NO_LAMMPS").as_deref() == Ok("1") {
+            println!("SKIPPED the LAMMPS run (TRIBOSPREAD_NO_LAMMPS=1): {reason}");
+            return;
+        }
+        panic!("{reason}; set TRIBOSPREAD_NO_LAMMPS=1 to run without LAMMPS");
+    }
+    let st = Command::new("bash")
+        .arg(deck.join("run.sh"))
+        .output()
+        .expect("bash runs run.sh");
+    assert!(
+        st.status.success(),
+        "LAMMPS failed: {}\n{}",
+        String::from_utf8_lossy(&st.stdout),
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let m = json(&[
+        "measure",
+        s(&deck),
+        "--scenario",
+        s(&tiny_clumps()),
+        "--json",
+    ]);
+    assert_eq!(m["unavailable"], serde_json::json!([]));
+    let mb = &m["mass_balance"];
+    assert_eq!(num(mb, "inserted"), 150.0);
+    assert_eq!(
+        num(mb, "bed") + num(mb, "pile") + num(mb, "lost"),
+        150.0,
+        "bodies, not spheres: {mb}"
+    );
+    assert_eq!(num(mb, "lost"), 0.0, "LAMMPS keeps every body: {mb}");
+    assert!(num(mb, "bed") > 0.0, "LAMMPS spread a bed: {mb}");
+    assert!(
+        num(&m["bed_orientation"], "multi_sphere_bodies") > 0.0,
+        "the bed's clumps are counted as bodies: {}",
+        m["bed_orientation"]
     );
 }

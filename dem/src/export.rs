@@ -11,7 +11,12 @@
 //! - *Damping.* Every damping law here is F_d = −ĉ √(m* k_n) v_n with k_n = 4/3 E* a, as LAMMPS
 //!   `damping tsuji` with ĉ = α(e) (Tsuji's polynomial): the deck passes the e′ with α(e′) = ĉ,
 //!   so the dashpot is the same whatever law chose ĉ (a ĉ above α(0) = 1.2728 is refused).
-//! - *Tangential.* `mindlin NULL` (k_t = 8 G* a) with the tangential damping ratio and μ_s.
+//! - *Normal.* `dmt` with γ as below, γ = 0 without cohesion: LAMMPS' Coulomb limit is then
+//!   |F_Hertz + F_pull-off|, the elastic force as here; with `hertz/material` it would count the
+//!   dashpot too, and an oblique, spinning impact would leave with a few per cent more
+//!   tangential impulse.
+//! - *Tangential.* `mindlin` with k_t = 8 G* a written out (8 G* of the pair, not `NULL`, whose
+//!   wall form in LAMMPS 2021 derives another stiffness), the tangential damping ratio and μ_s.
 //! - *Rolling.* `sds` with the same k_roll, γ_roll, μ_r; the EPSD laws (k_r ∝ the contact
 //!   radius) have no LAMMPS form and are refused.
 //! - *Cohesion.* `dmt` with γ as the contact law here uses it (scaled with a softened modulus,
@@ -23,8 +28,17 @@
 //! [`refuse_unmapped_contacts`] — so that a deck with another protocol (the spreading
 //! scenario's moving blade and gates) is written with the same mapping.
 //!
+//! - *Clumps.* Each clump is a LAMMPS rigid body (`fix rigid/small molecule`): its members carry
+//!   the molecule id of the clump (`fix property/atom mol`, the data file's `Molecules` section,
+//!   0 for a plain sphere) and image flags that keep each body whole across periodic sides; the
+//!   body's mass, centre of mass, world inertia tensor, velocity and angular momentum are this
+//!   engine's, given in `bodies.txt` (`infile`), so LAMMPS does not recompute them from the
+//!   overlapping members; gravity acts at the centre of mass (`gravity` keyword); contacts
+//!   inside a body are excluded (`neigh_modify exclude molecule/intra`). LAMMPS damps a member's
+//!   contacts with the body's mass, so only `clump_mass = "body"` is exported.
+//!
 //! Refused with a message naming the feature (never dropped): charges and the field stage,
-//! clumps, the extra pair terms (van der Waals, capillary bridges, contact potential, SJKR),
+//! clumps with the exact contact mass, the extra pair terms (van der Waals, capillary bridges, contact potential, SJKR),
 //! other cohesion limits, moving walls and blades, walls with an active window.
 
 use crate::contact::damping::{damping_constant, tsuji_alpha};
@@ -44,7 +58,14 @@ pub struct LammpsDeck {
     pub data: String,
     /// `run.sh`.
     pub run_sh: String,
+    /// `bodies.txt`, the rigid bodies' `infile` ([`bodies_file`]); `None` without clumps.
+    pub bodies: Option<String>,
 }
+
+/// The `fix rigid/small` of a deck with clumps, whose `infile` is [`BODIES_FILE`].
+pub const RIGID_FIX: &str = "clumps";
+/// The rigid bodies' `infile` of a deck with clumps.
+pub const BODIES_FILE: &str = "bodies.txt";
 
 /// What the deck runs and writes.
 #[derive(Debug, Clone, Copy)]
@@ -157,10 +178,11 @@ pub fn data_file_in(
         let _ = writeln!(d, "{:.17e} {:.17e} {axis}lo {axis}hi", lo[k], hi[k]);
     }
     let _ = writeln!(d, "\n{atoms}\n");
+    let bodies = member_images(world);
     for i in 0..s.len() {
         let r = s.radius[i];
         let density = s.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
-        let _ = writeln!(
+        let _ = write!(
             d,
             "{} {} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
             s.id[i],
@@ -171,6 +193,13 @@ pub fn data_file_in(
             s.x[i][1],
             s.x[i][2]
         );
+        match &bodies {
+            Some(b) => {
+                let im = b.image[i];
+                let _ = writeln!(d, " {} {} {}", im[0], im[1], im[2]);
+            }
+            None => d.push('\n'),
+        }
     }
     let _ = writeln!(d, "\nVelocities\n");
     for i in 0..s.len() {
@@ -180,7 +209,102 @@ pub fn data_file_in(
             s.id[i], s.v[i][0], s.v[i][1], s.v[i][2], s.omega[i][0], s.omega[i][1], s.omega[i][2]
         );
     }
+    // the fix section last: LAMMPS 2021 reads no section after it
+    if let Some(b) = &bodies {
+        let _ = writeln!(d, "\nMolecules\n");
+        for i in 0..s.len() {
+            let _ = writeln!(d, "{} {}", s.id[i], b.mol[i]);
+        }
+    }
     d
+}
+
+/// Molecule id (clump index + 1, 0 for a plain sphere) and image flags of every sphere of a world
+/// with clumps: a member's flags put it at the body's centre of mass (wrapped into the box) plus
+/// its lever arm, so that LAMMPS sees each body whole. `None` without clumps.
+struct MemberImages {
+    mol: Vec<usize>,
+    image: Vec<[i64; 3]>,
+}
+
+fn member_images(world: &World) -> Option<MemberImages> {
+    let c = &world.clumps;
+    if c.is_empty() {
+        return None;
+    }
+    let s = &world.spheres;
+    let dom = &world.domain;
+    let mut mol = vec![0usize; s.len()];
+    let mut image = vec![[0i64; 3]; s.len()];
+    for k in 0..c.len() {
+        let b = &c.state[k];
+        let mut xc = b.position;
+        dom.wrap(&mut xc);
+        for e in c.members(k) {
+            let i = c.member[e] as usize;
+            mol[i] = k + 1;
+            let arm = crate::rigid::clumps::lever_arm(b.orientation, c.offset[e]);
+            for a in 0..3 {
+                if dom.periodic[a] {
+                    let l = dom.hi[a] - dom.lo[a];
+                    image[i][a] = ((xc[a] + arm[a] - s.x[i][a]) / l).round() as i64;
+                }
+            }
+        }
+    }
+    Some(MemberImages { mol, image })
+}
+
+/// The rigid bodies' `infile` for `fix rigid/small` (LAMMPS 2021 format): the number of bodies,
+/// then one line per clump — molecule id, mass, centre of mass (wrapped into the box), the world
+/// inertia tensor `ixx iyy izz ixy ixz iyz`, the velocity, the world angular momentum and the
+/// centre's image flags (0) — at full precision. `None` without clumps.
+pub fn bodies_file(world: &World) -> Option<String> {
+    let c = &world.clumps;
+    if c.is_empty() {
+        return None;
+    }
+    let mut f = String::new();
+    let _ = writeln!(
+        f,
+        "# tribospread clumps: id mass xcm ycm zcm ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz ixcm iycm izcm (SI)\n{}",
+        c.len()
+    );
+    for k in 0..c.len() {
+        let b = &c.state[k];
+        let mut xc = b.position;
+        world.domain.wrap(&mut xc);
+        let r = b.orientation.to_matrix();
+        // I = R diag(I1, I2, I3) Rᵀ
+        let t = |p: usize, q: usize| {
+            (0..3)
+                .map(|a| r[p][a] * b.inertia[a] * r[q][a])
+                .sum::<f64>()
+        };
+        let (v, l) = (b.velocity, b.angular_momentum);
+        let _ = writeln!(
+            f,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 0 0 0",
+            k + 1,
+            b.mass,
+            xc[0],
+            xc[1],
+            xc[2],
+            t(0, 0),
+            t(1, 1),
+            t(2, 2),
+            t(0, 1),
+            t(0, 2),
+            t(1, 2),
+            v[0],
+            v[1],
+            v[2],
+            l[0],
+            l[1],
+            l[2]
+        );
+    }
+    Some(f)
 }
 
 /// The `pair_style granular` arguments of material pair (`a`, `b`) — the mapping of the module
@@ -200,15 +324,18 @@ pub fn contact_args(world: &World, a: u16, b: u16, wall: bool) -> Result<String,
     // γ as the contact law here uses it: scaled with the softened modulus
     let e_phys = effective_modulus(ma.youngs_modulus, ma.poisson, mb.youngs_modulus, mb.poisson);
     let gamma = p.surface_energy * m.cohesion_scaling.factor(e_star, e_phys);
-    let normal = if m.cohesion && gamma > 0.0 {
-        format!("dmt {e:.17e} {e_l:.17e} {nu:.17e} {gamma:.17e}")
-    } else {
-        format!("hertz/material {e:.17e} {e_l:.17e} {nu:.17e}")
-    };
+    // `dmt` also without cohesion (γ = 0): its Coulomb limit is the elastic normal force, as
+    // here, where `hertz/material` would count the dashpot in it
+    let gamma = if m.cohesion { gamma.max(0.0) } else { 0.0 };
+    let normal = format!("dmt {e:.17e} {e_l:.17e} {nu:.17e} {gamma:.17e}");
     let tangential = if m.tangential {
+        // k_t = 8 G* a with this engine's G*, given explicitly (the `NULL` of LAMMPS 2021's
+        // granular walls derives another stiffness from the wall's E and ν)
         format!(
-            " tangential mindlin NULL {:.17e} {:.17e}",
-            m.tangential_damping_ratio, p.sliding_friction
+            " tangential mindlin {:.17e} {:.17e} {:.17e}",
+            8.0 * g_star,
+            m.tangential_damping_ratio,
+            p.sliding_friction
         )
     } else {
         " tangential linear_nohistory 0.0 0.0".to_string()
@@ -234,9 +361,18 @@ pub fn script_head(world: &World, types: &[u16]) -> Result<String, String> {
     let bc: Vec<&str> = per.iter().map(|&p| if p { "p" } else { "m" }).collect();
     let _ = writeln!(
         f,
-        "units si\natom_style sphere\natom_modify map array\nboundary {} {} {}\nnewton off\ncomm_modify vel yes\nread_data particles.data",
+        "units si\natom_style sphere\natom_modify map array\nboundary {} {} {}\nnewton off\ncomm_modify vel yes",
         bc[0], bc[1], bc[2]
     );
+    if world.clumps.is_empty() {
+        let _ = writeln!(f, "read_data particles.data");
+    } else {
+        let _ = writeln!(
+            f,
+            "# clumps: each member carries its clump's molecule id (0: a plain sphere)\n\
+             fix clumpmol all property/atom mol ghost yes\nread_data particles.data fix clumpmol NULL Molecules"
+        );
+    }
     let _ = writeln!(f, "pair_style granular");
     let mat = |k: u16| &world.materials[k as usize];
     for (ia, &a) in types.iter().enumerate() {
@@ -254,6 +390,12 @@ pub fn script_head(world: &World, types: &[u16]) -> Result<String, String> {
     for &a in types {
         let k = type_of(types, a);
         let _ = writeln!(f, "group t{k} type {k}");
+    }
+    if !world.clumps.is_empty() {
+        let _ = writeln!(
+            f,
+            "group members molecule > 0\ngroup free subtract all members\nneigh_modify exclude molecule/intra members"
+        );
     }
     Ok(f)
 }
@@ -294,23 +436,46 @@ pub fn unfix_walls(types: &[u16], id: &str) -> String {
 pub fn script_dynamics(world: &World) -> String {
     let mut f = String::new();
     let skin = world.skin.max(1e-12);
+    let clumps = !world.clumps.is_empty();
+    let free = if clumps { "free" } else { "all" };
     let _ = writeln!(
         f,
-        "neighbor {skin:.17e} bin\nneigh_modify delay 0 every 1 check yes\nfix integrate all nve/sphere"
+        "neighbor {skin:.17e} bin\nneigh_modify delay 0 every 1 check yes\nfix integrate {free} nve/sphere"
     );
     let g = world.gravity;
     let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
     if gn > 0.0 {
         let _ = writeln!(
             f,
-            "fix gravity all gravity {gn:.17e} vector {:.17e} {:.17e} {:.17e}",
+            "fix gravity {free} gravity {gn:.17e} vector {:.17e} {:.17e} {:.17e}",
             g[0] / gn,
             g[1] / gn,
             g[2] / gn
         );
     }
+    if clumps {
+        let _ = writeln!(
+            f,
+            "# the clumps as rigid bodies with this engine's mass, centre and inertia; gravity at the centre of mass\n\
+             fix {RIGID_FIX} members rigid/small molecule infile {BODIES_FILE} reinit no{}\n\
+             compute bodies all rigid/local {RIGID_FIX} id mol mass x y z vx vy vz omegax omegay omegaz\n\
+             # thermo's `ke` divides by the degrees of freedom, which the rigid bodies make negative\n\
+             compute kinetic all ke",
+            if gn > 0.0 { " gravity gravity" } else { "" }
+        );
+    }
     let _ = writeln!(f, "timestep {:.17e}", world.dt);
     f
+}
+
+/// The thermo column of the kinetic energy: `ke`, or with clumps `c_kinetic` (Σ ½ m v² of the
+/// spheres; thermo's `ke` needs degrees of freedom that the rigid bodies make negative).
+pub fn kinetic_energy_column(world: &World) -> &'static str {
+    if world.clumps.is_empty() {
+        "ke"
+    } else {
+        "c_kinetic"
+    }
 }
 
 /// `run.sh`: runs `in.tribospread` with LAMMPS on N MPI ranks (`mpirun -np N`, default 1).
@@ -355,9 +520,13 @@ pub fn lammps_deck(world: &World, opt: DeckOptions) -> Result<LammpsDeck, String
             opt.dump_every
         );
     }
+    if !world.clumps.is_empty() {
+        f.push_str(&bodies_dump(BODIES_FINAL, opt.steps));
+    }
     let _ = writeln!(
         f,
-        "thermo_style custom step atoms ke cpu\nthermo {}\nrun {}\nwrite_data final.data nocoeff",
+        "thermo_style custom step atoms {} cpu\nthermo {}\nrun {}\nwrite_data final.data nocoeff",
+        kinetic_energy_column(world),
         opt.thermo_every.max(1),
         opt.steps
     );
@@ -365,7 +534,21 @@ pub fn lammps_deck(world: &World, opt: DeckOptions) -> Result<LammpsDeck, String
         input: f,
         data: d,
         run_sh: run_sh(),
+        bodies: bodies_file(world),
     })
+}
+
+/// The rigid bodies at the start and the end of a deck with clumps.
+pub const BODIES_FINAL: &str = "bodies.final";
+
+/// The dump of the rigid bodies' state (`compute rigid/local`: id, molecule, mass, centre,
+/// velocity, angular velocity; SI, full precision) into `file` at step 0 and at step `end`, to be
+/// written before the first `run`.
+pub fn bodies_dump(file: &str, end: u64) -> String {
+    format!(
+        "dump bodies all local {} {file} c_bodies[*]\ndump_modify bodies format float %.17g\n",
+        end.max(1)
+    )
 }
 
 /// The box of the data file: the domain on periodic axes, the particles' extent (padded by a
@@ -387,15 +570,17 @@ fn bounds(world: &World) -> ([f64; 3], [f64; 3]) {
 }
 
 /// The features of the particles and contact laws a LAMMPS granular deck cannot express (charges
-/// and fields, clumps, extra pair terms, EPSD rolling, cohesion limits other than "raise"), as
+/// and fields, clumps with the exact contact mass, extra pair terms, EPSD rolling, cohesion limits other than "raise"), as
 /// one error naming the first; the walls are the caller's.
 pub fn refuse_unmapped_contacts(world: &World) -> Result<(), String> {
     let no = |what: &str| Err(format!("cannot export to LAMMPS: {what}"));
     if world.charge.is_some() || world.field.is_some() {
         return no("charges and the electrostatic field stage have no LAMMPS granular equivalent");
     }
-    if !world.clumps.is_empty() {
-        return no("multi-sphere clumps (LAMMPS would need fix rigid with the clump's inertia)");
+    if !world.clumps.is_empty()
+        && world.model.clump_mass != crate::rigid::contact_mass::ClumpMass::Body
+    {
+        return no("clumps with the exact contact mass: LAMMPS damps a rigid body's member with the body's mass (use clump_mass = \"body\")");
     }
     if !world.model.extra.is_empty() {
         return no("the extra pair terms (van der Waals, capillary bridges, contact potential or SJKR) are not LAMMPS granular laws");

@@ -89,27 +89,33 @@ fn export(a: ExportArgs) -> CliResult {
         dump_every: a.dump_every.unwrap_or(scenario.vtk_every),
         thermo_every: scenario.csv_every.max(1),
     };
-    let (input, data, run_sh) = if a.engine == "liggghts" {
+    let (input, data, run_sh, bodies) = if a.engine == "liggghts" {
         let d = ::dem::export_liggghts::liggghts_deck(&scenario.world, opt)
             .map_err(|e| CliError::input(format!("{}: {e}", a.scenario.display())))?;
-        (d.input, d.data, d.run_sh)
+        (d.input, d.data, d.run_sh, None)
     } else {
         let d = ::dem::export::lammps_deck(&scenario.world, opt)
             .map_err(|e| CliError::input(format!("{}: {e}", a.scenario.display())))?;
-        (d.input, d.data, d.run_sh)
+        (d.input, d.data, d.run_sh, d.bodies)
     };
     std::fs::create_dir_all(&a.out).map_err(|e| CliError::io(a.out.display(), e))?;
-    for (name, text) in [
+    let mut files = vec![
         ("in.tribospread", &input),
         ("particles.data", &data),
         ("run.sh", &run_sh),
-    ] {
+    ];
+    if let Some(b) = &bodies {
+        files.push((::dem::export::BODIES_FILE, b));
+    }
+    for (name, text) in &files {
         let p = a.out.join(name);
         std::fs::write(&p, text).map_err(|e| CliError::io(p.display(), e))?;
     }
+    let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
     println!(
-        "wrote {} (in.tribospread, particles.data, run.sh): {} particles, {} steps of {:.4e} s; run it with `bash {}/run.sh [ranks]`",
+        "wrote {} ({}): {} particles, {} steps of {:.4e} s; run it with `bash {}/run.sh [ranks]`",
         a.out.display(),
+        names.join(", "),
         scenario.world.spheres.len(),
         scenario.steps,
         scenario.world.dt,

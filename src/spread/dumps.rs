@@ -46,6 +46,16 @@ pub const FINAL: &str = "dump.final";
 /// The particle columns this engine writes (LAMMPS `dump custom` names).
 pub const PARTICLE_COLUMNS: &str = "id type radius mass x y z vx vy vz";
 
+/// The particle columns of a run with clumps or without: [`PARTICLE_COLUMNS`], then `mol` (the
+/// clump's index from 1, 0 for a plain sphere) where some body is a clump.
+pub fn particle_columns(clumps: bool) -> String {
+    if clumps {
+        format!("{PARTICLE_COLUMNS} mol")
+    } else {
+        PARTICLE_COLUMNS.to_string()
+    }
+}
+
 /// Appends the particle snapshot of `fr` at `step` (ids `ids`, in the frame's order) to `path`.
 pub fn append_particles(path: &Path, step: u64, ids: &[u64], fr: &Frame) -> Result<(), String> {
     let mut t = String::new();
@@ -66,13 +76,23 @@ pub fn append_particles(path: &Path, step: u64, ids: &[u64], fr: &Frame) -> Resu
     for k in 0..3 {
         let _ = writeln!(t, "{:e} {:e}", lo[k], hi[k]);
     }
-    let _ = writeln!(t, "ITEM: ATOMS {PARTICLE_COLUMNS}");
+    let _ = writeln!(t, "ITEM: ATOMS {}", particle_columns(fr.clumps));
     for (i, (x, v)) in fr.x.iter().zip(&fr.v).enumerate() {
-        let _ = writeln!(
+        let _ = write!(
             t,
             "{} 1 {:e} {:e} {:e} {:e} {:e} {:e} {:e} {:e}",
             ids[i], fr.r[i], fr.m[i], x[0], x[1], x[2], v[0], v[1], v[2]
         );
+        if fr.clumps {
+            let b = fr.body[i];
+            let mol = if b >= fr.n_plain {
+                b - fr.n_plain + 1
+            } else {
+                0
+            };
+            let _ = write!(t, " {mol}");
+        }
+        t.push('\n');
     }
     append(path, &t)
 }
@@ -139,12 +159,38 @@ pub struct Particles {
     pub r: Vec<f64>,
     /// Masses (kg).
     pub m: Vec<f64>,
+    /// Clump of each sphere (`mol`: 0 for a plain sphere), when the file gives it.
+    pub mol: Option<Vec<u64>>,
 }
 
 impl Particles {
-    /// The measurement frame of this snapshot with `contacts`, at time `time` (s).
+    /// The measurement frame of this snapshot with `contacts`, at time `time` (s). The bodies
+    /// are numbered as a run numbers them: the plain spheres in the file's order, then the
+    /// clumps in the order of their `mol`.
     pub fn frame(&self, time: f64, contacts: Vec<Contact>) -> Frame {
         let n = self.x.len();
+        let (body, n_plain, n_bodies) = match &self.mol {
+            Some(mol) if mol.iter().any(|&m| m > 0) => {
+                let mut clumps: Vec<u64> = mol.iter().copied().filter(|&m| m > 0).collect();
+                clumps.sort_unstable();
+                clumps.dedup();
+                let n_plain = mol.iter().filter(|&&m| m == 0).count();
+                let mut next = 0usize;
+                let body = mol
+                    .iter()
+                    .map(|&m| {
+                        if m == 0 {
+                            next += 1;
+                            next - 1
+                        } else {
+                            n_plain + clumps.binary_search(&m).unwrap_or(0)
+                        }
+                    })
+                    .collect();
+                (body, n_plain, n_plain + clumps.len())
+            }
+            _ => ((0..n).collect(), n, n),
+        };
         Frame {
             time,
             x: self.x.clone(),
@@ -153,9 +199,10 @@ impl Particles {
             m: self.m.clone(),
             q: vec![0.0; n],
             contacts,
-            body: (0..n).collect(),
-            n_bodies: n,
-            clumps: false,
+            clumps: n_bodies < n,
+            body,
+            n_plain,
+            n_bodies,
         }
     }
 }
@@ -380,6 +427,7 @@ pub fn read_particles(path: &Path) -> Result<Vec<Particles>, String> {
             .iter()
             .map(|name| column(&r, &cols, name))
             .collect::<Result<_, _>>()?;
+        let mol_col = cols.iter().position(|c| c == "mol");
         let mut p = Particles {
             step,
             time,
@@ -388,6 +436,7 @@ pub fn read_particles(path: &Path) -> Result<Vec<Particles>, String> {
             v: Vec::with_capacity(n),
             r: Vec::with_capacity(n),
             m: Vec::with_capacity(n),
+            mol: mol_col.map(|_| Vec::with_capacity(n)),
         };
         for _ in 0..n {
             row(&mut r, cols.len(), &mut buf)?;
@@ -403,6 +452,13 @@ pub fn read_particles(path: &Path) -> Result<Vec<Particles>, String> {
             p.m.push(buf[c[2]]);
             p.x.push([buf[c[3]], buf[c[4]], buf[c[5]]]);
             p.v.push([buf[c[6]], buf[c[7]], buf[c[8]]]);
+            if let (Some(k), Some(mol)) = (mol_col, p.mol.as_mut()) {
+                let m = buf[k];
+                if !(m >= 0.0 && m.fract() == 0.0) {
+                    return Err(r.err(format!("molecule id {m} is not a whole number >= 0")));
+                }
+                mol.push(m as u64);
+            }
         }
         push_in_order(&mut out, p, |p| p.step);
     }
@@ -585,6 +641,7 @@ mod tests {
                 },
             ],
             body: vec![0, 1],
+            n_plain: 2,
             n_bodies: 2,
             clumps: false,
         }
@@ -696,6 +753,7 @@ mod tests {
             v: vec![[0.0; 3]; 4],
             r: vec![0.02; 4],
             m: vec![1.0; 4],
+            mol: None,
         };
         let c = pairs[0].contacts(&ps, &p).unwrap();
         assert_eq!(c.len(), 2, "the pair without overlap is left out");

@@ -23,6 +23,9 @@
 //!   patom1 patom2` with `compute pair/local dist force fx fy fz p1 p2 p3` at the steps the
 //!   recorders sample, chosen by an equal-style variable through `dump_modify every`), all at
 //!   full precision and sorted by atom id;
+//! - clumps as rigid bodies (`fix rigid/small` with this engine's mass, centre and inertia in
+//!   `bodies.txt`, [`dem::export`]); the particle dumps then carry the clump of each sphere
+//!   (`mol`), so that `measure` counts bodies as the run does;
 //! - `run.sh` running it on N MPI ranks.
 //!
 //! What LAMMPS' granular package cannot express is refused naming the scenario key and the
@@ -56,7 +59,8 @@ pub struct SpreadDeck {
 }
 
 /// The scenario's features that neither engine's granular laws express (electrostatics,
-/// capillary bridges, clumps), as one error naming the key; `engine` names the target.
+/// capillary bridges, a wall pair's own cohesion), as one error naming the key; `engine` names
+/// the target.
 pub(super) fn refuse_common(spec: &SpreadSpec, engine: &str) -> Result<(), String> {
     let no = |key: &str, why: &str| Err(format!("cannot export to {engine}: key '{key}': {why}"));
     if spec.electrostatics == Electrostatics::On {
@@ -102,7 +106,7 @@ pub(super) fn refuse_common(spec: &SpreadSpec, engine: &str) -> Result<(), Strin
     Ok(())
 }
 
-/// The scenario's clumps, refused naming `powder.shape`.
+/// The scenario's clumps, refused naming `powder.shape` (the LIGGGHTS deck).
 pub(super) fn refuse_clumps(
     spec: &SpreadSpec,
     w: &dem::world::World,
@@ -111,7 +115,7 @@ pub(super) fn refuse_clumps(
 ) -> Result<(), String> {
     if !w.clumps.is_empty() {
         return Err(format!(
-            "cannot export to {engine}: key 'powder.shape': \"{}\" builds multi-sphere clumps, which {how} (use \"spheres\")",
+            "cannot export to {engine}: key 'powder.shape': \"{}\" builds multi-sphere clumps: {how}",
             spec.powder.shape
         ));
     }
@@ -216,12 +220,12 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
     let pile = run::insertion(spec)?;
     let st = run::set_up(spec, pile, &RunOptions::default())?;
     let w = &st.world;
-    refuse_clumps(
-        spec,
-        w,
-        "LAMMPS",
-        "LAMMPS granular would need fix rigid for",
-    )?;
+    if !w.clumps.is_empty() && w.model.clump_mass != dem::rigid::contact_mass::ClumpMass::Body {
+        return Err(format!(
+            "cannot export to LAMMPS: key 'powder.clump_mass': \"exact\" (the default): LAMMPS damps a rigid body's member with the body's mass; set it to \"body\" to export the clumps of powder.shape = \"{}\"",
+            spec.powder.shape
+        ));
+    }
     dx::refuse_unmapped_contacts(w)?;
     let types = dx::particle_types(w);
     let l = &st.layout;
@@ -318,7 +322,8 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
     f.push_str(&dx::script_dynamics(w));
     let _ = writeln!(
         f,
-        "thermo_style custom step time atoms ke cpu\nthermo {}\nthermo_modify norm no",
+        "thermo_style custom step time atoms {} cpu\nthermo {}\nthermo_modify norm no",
+        dx::kinetic_energy_column(w),
         (end / 100).max(1)
     );
     let _ = writeln!(
@@ -331,7 +336,7 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         f,
         "variable bladex equal \"{vb:.17e}*((step<{s1})*step+(step>={s1})*{s1}-{s0})*{dt:.17e}\""
     );
-    let particle_cols = dumps::PARTICLE_COLUMNS;
+    let particle_cols = dumps::particle_columns(!w.clumps.is_empty());
     let modify = "modify sort id time yes format float %.17g";
     let events = |f: &mut String, at: u64| -> Result<(), String> {
         for g in &gates {
@@ -386,6 +391,9 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         }
         Ok(())
     };
+    if !w.clumps.is_empty() {
+        f.push_str(&dx::bodies_dump(dx::BODIES_FINAL, end));
+    }
     let stops = run_stops(s0, s1, end, &gates);
     let mut at = 0u64;
     events(&mut f, 0)?;
@@ -401,7 +409,9 @@ pub fn lammps_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         input: f,
         data: dx::data_file(w, &types),
         run_sh: dx::run_sh(),
-        extra: Vec::new(),
+        extra: dx::bodies_file(w)
+            .map(|b| vec![(dx::BODIES_FILE.to_string(), b)])
+            .unwrap_or_default(),
         particles: w.spheres.len(),
         steps: end,
         dt_s: dt,

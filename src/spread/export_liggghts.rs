@@ -114,7 +114,7 @@ pub fn liggghts_deck(spec: &SpreadSpec) -> Result<SpreadDeck, String> {
         spec,
         w,
         "LIGGGHTS",
-        "the deck does not write as fix multisphere bodies",
+        "LIGGGHTS-PUBLIC builds fix multisphere bodies only from its own templates at insertion, not at given positions and orientations (use \"spheres\", or export to LAMMPS, which takes clumps as rigid bodies)",
     )?;
     lx::refuse_unmapped_contacts(w)?;
     let types = lx::Types::of(w, &[]);

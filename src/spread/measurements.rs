@@ -284,6 +284,7 @@ mod tests {
             q: vec![0.0; n],
             contacts: Vec::new(),
             body: (0..n).collect(),
+            n_plain: n,
             n_bodies: n,
             clumps: false,
             x: centres,

@@ -222,6 +222,8 @@ pub struct Frame {
     contacts: Vec<Contact>,
     /// Body index of each sphere (plain spheres first, then clumps).
     body: Vec<usize>,
+    /// Number of plain spheres (the bodies below this index).
+    n_plain: usize,
     /// Number of bodies.
     n_bodies: usize,
     /// Some body is a clump.
@@ -261,6 +263,7 @@ impl Frame {
             contacts,
             clumps: n_bodies < s.len(),
             body,
+            n_plain: n_bodies - world.clumps.len(),
             n_bodies,
         }
     }
@@ -346,12 +349,28 @@ pub fn measure_dumps(spec: &SpreadSpec, dir: &Path) -> Result<(SpreadResult, Vec
     spec.validate()?;
     let pile = run::insertion(&spec)?;
     let mut st = run::set_up(&spec, pile, &RunOptions::default())?;
-    if st.world.body_count() != st.world.spheres.len() {
-        return Err(format!(
-            "{}: key 'powder.shape' = \"{}\" builds multi-sphere clumps; the dumps hold spheres only",
-            dir.display(),
-            spec.powder.shape
-        ));
+    let bodies = st.world.body_count();
+    match &d.settled.mol {
+        None if bodies != st.world.spheres.len() => {
+            return Err(format!(
+                "{}: key 'powder.shape' = \"{}\" builds multi-sphere clumps, but the dumps do not give each sphere's clump (column `mol`)",
+                dir.join(dumps::SETTLED).display(),
+                spec.powder.shape
+            ));
+        }
+        Some(mol) => {
+            let mut clumps: Vec<u64> = mol.iter().copied().filter(|&m| m > 0).collect();
+            clumps.sort_unstable();
+            clumps.dedup();
+            let b = mol.iter().filter(|&&m| m == 0).count() + clumps.len();
+            if b != bodies {
+                return Err(format!(
+                    "{}: {b} bodies, but the scenario inserts {bodies} (dumps of another scenario or seed?)",
+                    dir.join(dumps::SETTLED).display()
+                ));
+            }
+        }
+        None => {}
     }
     let s0 = st.layout.settle_steps;
     if d.settled.step != s0 {

@@ -48,8 +48,26 @@ use crate::sweep::store::{display_key, unit_suffix, write_atomic};
 
 /// Offset of the training seeds from the loop's base seed.
 pub const TRAINING_SEED_OFFSET: u64 = 2_000_003;
-/// Offset of the confirming rerun's seeds from the loop's base seed.
-pub const CONFIRMATION_SEED_OFFSET: u64 = 3_000_017;
+/// Stride of the training seeds between candidates (in design-point units, times the seeds per
+/// point): a candidate's design of at most this many points never reaches the next candidate's.
+const TRAINING_CANDIDATE_STRIDE: u64 = 100_000;
+/// Offset of the confirming rerun's seeds from the loop's base seed: above every training seed
+/// (five candidates × 100 000 point slots × up to 1000 seeds per point after
+/// [`TRAINING_SEED_OFFSET`]), so that no confirmation seed is a training seed.
+pub const CONFIRMATION_SEED_OFFSET: u64 = 1_000_000_007;
+
+/// Seed of the `k`-th of `r` training runs at design point `i` of the candidate with index
+/// `ei` in [`Effect::ALL`].
+///
+/// The seeds of one loop lie in disjoint ranges after the base seed: declared model
+/// [0, n), synthetic measurement [1 000 003, 1 000 003 + n)
+/// ([`super::synthetic::MEASUREMENT_SEED_OFFSET`]), training from 2 000 003 below
+/// [`CONFIRMATION_SEED_OFFSET`], confirmation [1 000 000 007, 1 000 000 007 + n), for n ≤ 1000
+/// seeds, r ≤ 1000 seeds per point and fewer than 100 000 points per candidate.
+pub fn training_seed(base: u64, ei: u64, i: u64, r: u64, k: u64) -> u64 {
+    base.wrapping_add(TRAINING_SEED_OFFSET)
+        .wrapping_add((ei * TRAINING_CANDIDATE_STRIDE + i) * r + k)
+}
 /// Latin hypercubes drawn per design (the most space-filling one is kept).
 const DESIGN_TRIES: usize = 200;
 
@@ -604,10 +622,7 @@ pub fn close_loop_emulated(
                 plan.push(Planned {
                     effect: Some(*e),
                     strength: x,
-                    seed: opts
-                        .seed
-                        .wrapping_add(TRAINING_SEED_OFFSET)
-                        .wrapping_add((ei * 100_000 + i as u64) * r as u64 + k),
+                    seed: training_seed(opts.seed, ei, i as u64, r as u64, k),
                 });
             }
         }
@@ -1005,6 +1020,42 @@ mod tests {
             std::env::temp_dir().join(format!("tribospread-emulated-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    /// The declared, synthetic-measurement, training and confirmation seeds of a loop never
+    /// meet, at the largest plans the command line admits (1000 seeds, 1000 design points,
+    /// 1000 seeds per point, every candidate).
+    #[test]
+    fn the_seed_ranges_of_a_loop_are_disjoint() {
+        use crate::closure::synthetic::MEASUREMENT_SEED_OFFSET;
+        let base = 7u64;
+        let n = 1000u64;
+        let (points, r) = (1000u64, 1000u64);
+        let declared = (base, base + n);
+        let measured = (
+            base + MEASUREMENT_SEED_OFFSET,
+            base + MEASUREMENT_SEED_OFFSET + n,
+        );
+        let first = training_seed(base, 0, 0, r, 0);
+        let last = training_seed(base, Effect::ALL.len() as u64 - 1, points - 1, r, r - 1);
+        let training = (first, last + 1);
+        let confirmation = (
+            base + CONFIRMATION_SEED_OFFSET,
+            base + CONFIRMATION_SEED_OFFSET + n,
+        );
+        let ranges = [declared, measured, training, confirmation];
+        for w in ranges.windows(2) {
+            assert!(w[0].1 <= w[1].0, "{:?} overlaps {:?}", w[0], w[1]);
+        }
+        // one seed per run inside the training range
+        let mut seen = std::collections::BTreeSet::new();
+        for ei in 0..Effect::ALL.len() as u64 {
+            for i in [0, 1, points - 1] {
+                for k in [0, 1, r - 1] {
+                    assert!(seen.insert(training_seed(base, ei, i, r, k)));
+                }
+            }
+        }
     }
 
     /// Saved and loaded, the emulator predicts the same numbers to the last bit; the input

@@ -10,7 +10,8 @@
 # runs, wall time, command).
 #
 # usage: bench/loop_validation.sh   (CASES="none surface_energy=0.008 ..." BIN=target/release/tribospread
-#                                    OUT=folder for set-up, emulator and reports)
+#                                    OUT=folder for set-up, emulator and reports; a case whose
+#                                    report OUT already holds is read back, not rerun)
 # Cost, one core: ≈ 70 DEM runs of a few seconds for the first case, 6 per further case.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -49,9 +50,17 @@ LOOP_ARGS=(--simulator emulator --emulator-base spread --scenario "$OUT/setup.to
   --search surface_energy=0:0.02,capillary_bridges=0:0.8,friction=0.05:0.8,electrostatic_charge=0:2e-5
   --seeds 3 --seed 1 --emulator-points 8 --emulator-seeds 2 --emulator "$OUT/emulator" --json)
 failed=0
+rm -f "$OUT/read_back"
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+if [ -n "$(git status --porcelain -- . ':!bench/results/out' ':!docs/results.md' 2>/dev/null)" ]; then
+  commit="$commit-dirty"
+fi
 for c in $CASES; do
   tag=${c//=/-}
-  if ! RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} /usr/bin/time -f "%e" -o "$OUT/$tag.time" \
+  # a case whose report is already in OUT is read back, not rerun (resumable)
+  if [ -s "$OUT/$tag.json" ] && [ -s "$OUT/$tag.time" ] && python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$OUT/$tag.json" 2>/dev/null; then
+    echo "$c (computed at commit $(cat "$OUT/$tag.commit" 2>/dev/null || echo unknown))" >>"$OUT/read_back"
+  elif ! echo "$commit" >"$OUT/$tag.commit" || ! RAYON_NUM_THREADS=${RAYON_NUM_THREADS:-1} /usr/bin/time -f "%e" -o "$OUT/$tag.time" \
     "$BIN" loop "${LOOP_ARGS[@]}" --synthetic "$c" >"$OUT/$tag.json" 2>"$OUT/$tag.err"; then
     failed=1
     echo "case $c: $(tail -n 1 "$OUT/$tag.err")" >&2
@@ -67,17 +76,28 @@ r = json.load(open(path))
 t = r["synthetic"]
 e = r["emulator"]
 g = lambda x, p=3: "–" if x is None else f"{x:.{p}g}"
+unit = lambda c: "" if c["strength_unit"] == "1" else " " + c["strength_unit"]
 chosen = r["chosen"]
 hidden = t["hidden"]
-named = f"**{chosen}**" if chosen else "nothing added"
 right = "yes" if t["named_correctly"] else "NO"
+named = (f"**{chosen}**" if chosen else "nothing added") + f" ({right})"
 fit, ci, inside = "–", "–", "–"
 if chosen:
     c = next(c for c in r["candidates"] if c["effect"] == chosen)
-    fit = f'{g(c["fitted"])} ± {g(c["sigma"], 2)} {c["strength_unit"]}'
+    fit = f'{g(c["fitted"])} ± {g(c["sigma"], 2)}{unit(c)}'
     ci = f'{g(c["ci95"][0])} – {g(c["ci95"][1])}'
     if t["within_ci95"] is not None:
         inside = "yes" if t["within_ci95"] else "NO"
+else:
+    # the best candidate on the emulator, where its confirming DEM runs rejected it
+    best = min((c for c in r["candidates"] if c["status"] == "rejected" and c["reason"].startswith("not confirmed")),
+               key=lambda c: c["chi2"], default=None)
+    if best:
+        named += f'; {best["effect"]} fitted on the emulator, not confirmed by the DEM rerun'
+        fit = f'({best["effect"]}: {g(best["fitted"])} ± {g(best["sigma"], 2)}{unit(best)})'
+        ci = f'({g(best["ci95"][0])} – {g(best["ci95"][1])})'
+        if hidden == best["effect"]:
+            inside = "(yes)" if best["ci95"][0] <= t["strength"] <= best["ci95"][1] else "(NO)"
 truth = "none (control)" if hidden is None else f'{hidden} = {g(t["strength"])}'
 chk = e.get("check")
 if chk:
@@ -85,7 +105,7 @@ if chk:
 else:
     at = "– (nothing chosen, no confirmation)"
 runs = f'{e["runs_computed"] + r["seeds"]} computed, {e["runs_reused"]} reused'
-print(f'| {truth} | {named} ({right}) | {fit} | {ci} | {inside} | {r["chi2_before"]:.2f} → {r["chi2_after"]:.2f} | {at} | {runs} | {float(wall):.0f} | `{cmd}` |')
+print(f'| {truth} | {named} | {fit} | {ci} | {inside} | {r["chi2_before"]:.2f} → {r["chi2_after"]:.2f} | {at} | {runs} | {float(wall):.0f} | `{cmd}` |')
 PY
 done
 exit $failed

@@ -17,17 +17,72 @@ echo "and read back from its folder by the others; the fitted effect is confirme
 echo "(base seed + 1 000 000 007 + k). No case sees a DEM run it was trained on. \`shape\` is not a"
 echo "candidate: the set-up's particles are spheres. \"at the fitted point\": χ² of the data against"
 echo "the emulator's prediction and against the confirming DEM runs, and the largest |z| between the"
-echo "two over the observables. Runs: DEM runs this case computed (synthetic measurement, the"
-echo "emulator's training where not stored yet, confirmation) and read from the emulator folder."
+echo "two over the observables. An effect is added only when its confirming DEM runs lower χ² below"
+echo "the declared model's by more than the seed scatter can; a candidate fitted on the emulator and"
+echo "rejected by that rule is shown in parentheses. Runs: DEM runs this case computed (synthetic"
+echo "measurement, the emulator's training where not stored yet, confirmation) and read from the"
+echo "emulator folder; wall s is the case's own (one thread, on a machine shared with other jobs)."
 echo
 echo "| hidden effect | named (right?) | fitted ± 1σ | 95 % interval | truth inside | χ² before → after | at the fitted point: χ² emulator / DEM | DEM runs | wall s | command |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 status=0
-CASES="$CASES" BIN="$BIN" OUT="${VALIDATION_OUT:-$WORK/validation}" bash "$ROOT/bench/loop_validation.sh" || status=$?
+VOUT="${VALIDATION_OUT:-$WORK/validation}"
+CASES="$CASES" BIN="$BIN" OUT="$VOUT" bash "$ROOT/bench/loop_validation.sh" || status=$?
 echo
+if [ -s "$VOUT/read_back" ]; then
+  echo "Read back from the reports of an earlier run of the same commands in the same folder (the"
+  echo "script resumes; wall times are those of that run): $(paste -sd ';' "$VOUT/read_back" | sed 's/;/; /g')."
+  echo
+fi
 if [ "$status" -ne 0 ]; then
   echo "At least one case failed to run; its row says why."
 fi
+echo "### Why not the 200-sphere bed of tests/loop_scenario.rs"
+echo
+cat >"$WORK/tiny.toml" <<'TOML'
+name = "tiny"
+seed = 3
+[powder]
+shape = "spheres"
+surface_energy_j_m2 = 0.0005
+[process]
+[domain]
+width_m = 0.4e-3
+travel_m = 0.4e-3
+pile_particles = 200
+pile_length_m = 0.5e-3
+pile_height_m = 0.6e-3
+min_diameter_m = 50e-6
+sample_interval_s = 2e-4
+settle_time_s = 0.01
+frames = 2
+[measure]
+mass_flow_bin_s = 1e-3
+TOML
+tiny="--simulator spread --scenario TINY --powder prep --synthetic friction=0.6 --candidates friction,surface_energy --search friction=0.05:0.8,surface_energy=0:0.02 --points 4 --refine 0 --json"
+echo "The test's set-up (200 spheres, 0.4 mm of travel; written by this script as tiny.toml) with a"
+echo "hidden friction of 0.6, on the direct DEM loop (\`--simulator spread\`), with one seed and with three:"
+echo
+echo "| data | named | fitted ± 1σ (95 %; admissible) | χ² before → after | z before → after | runs | wall s | command |"
+echo "|---|---|---|---|---|---|---|---|"
+for n in 1 3; do
+  # shellcheck disable=SC2086
+  RAYON_NUM_THREADS=1 timed "$BIN" loop ${tiny/TINY/$WORK/tiny.toml} --seeds "$n"
+  cp "$WORK/out" "$WORK/tiny$n.json"
+  python3 "$ROOT/bench/results/loop_fmt.py" "friction = 0.6, $n seed(s)" "tribospread loop ${tiny/TINY/tiny.toml} --seeds $n" "$WORK/tiny$n.json" "$WALL_S"
+done
+python3 - "$WORK/tiny3.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+b = {o["observable"]: o for o in r["observables"]}
+p, sa = b["packing_density"], b["sa"]
+print()
+print(f'On that bed the declared model\'s packing density is {p["before"]:.2f} % and its Sa {sa["before"]:.2f} µm '
+      f'(σ {sa["uncertainty"]:.2f} µm; the synthetic Sa with its noise is {sa["measured"]:.2f} µm): the pile is too '
+      'small to lay a layer, so the packing and Sa carry no response and the loop rests on the pile\'s '
+      'angles and the mass flow, with σ from the seed scatter. The 600-sphere bed above lays a layer.')
+PY
+echo
 echo "The surrogate simulator (\`--emulator-base surrogate\`, section \"Closed loop on an emulator"
 echo "(trained on the surrogate)\") is a fast demo of the machinery; this table is the basis of the"
 echo "loop's verdicts on DEM data."

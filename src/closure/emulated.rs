@@ -68,6 +68,7 @@ pub fn training_seed(base: u64, ei: u64, i: u64, r: u64, k: u64) -> u64 {
     base.wrapping_add(TRAINING_SEED_OFFSET)
         .wrapping_add((ei * TRAINING_CANDIDATE_STRIDE + i) * r + k)
 }
+
 /// Latin hypercubes drawn per design (the most space-filling one is kept).
 const DESIGN_TRIES: usize = 200;
 

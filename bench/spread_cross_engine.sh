@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One sphere spreading set-up in this engine and, exported (`spread --export lammps`), in LAMMPS
+# One spreading set-up in this engine and, exported (`spread --export lammps`), in LAMMPS
 # (GRANULAR) on 1 and 2 MPI ranks, every run measured by `tribospread measure` (the code
 # `spread` measures with): the observables side by side and particle-steps per second of each.
 #
@@ -77,12 +77,16 @@ rows = [
     ("avalanche angle [deg]", "avalanche_angle_deg"),
     ("settled pile angle [deg]", "settled_pile_angle_deg"),
     ("agglomerates [-]", "agglomerates"),
+    ("multi-sphere bodies in the bed [-]", "bed_orientation.multi_sphere_bodies"),
+    ("bed order parameter of the long axes along x [-]", "bed_orientation.order_x"),
     ("regime fraction alignment [-]", "regime_fractions.alignment"),
     ("regime fraction rotation [-]", "regime_fractions.rotation"),
     ("regime fraction deposition [-]", "regime_fractions.deposition"),
 ]
 fmt = lambda v: "n/a" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
-print(f"Scenario `{scn.split('/')[-1]}`: {spheres} spheres, {steps} steps (settle, spread, relax).")
+bodies = m["ours"]["mass_balance"]["inserted"]
+what = f"{spheres} spheres" if bodies == spheres else f"{bodies} bodies ({spheres} spheres; multi-sphere clumps as LAMMPS `fix rigid/small` bodies)"
+print(f"Scenario `{scn.split('/')[-1]}`: {what}, {steps} steps (settle, spread, relax).")
 print()
 print("| observable | " + " | ".join(names[r] for r in runs) + " |")
 print("|---|" + "---:|" * len(runs))

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One sphere spreading set-up in this engine and in LAMMPS from the exported deck (1 and 2 MPI
+# Two spreading set-ups (spheres; GA clumps) in this engine and in LAMMPS from the exported deck (1 and 2 MPI
 # ranks), all measured by `tribospread measure` (bench/spread_cross_engine.sh; about two minutes
 # on two busy cores, most of it LAMMPS on 2 ranks).
 source "$(dirname "$0")/_lib.bash"
@@ -18,3 +18,11 @@ echo "on two cores that other work also uses (the load average above) measure th
 echo "much as LAMMPS: Open MPI's ranks poll while they wait."
 echo
 bash "$ROOT/bench/spread_cross_engine.sh"
+echo
+echo "The same with GA's shape mix as multi-sphere clumps (\`data/spread/scenarios/tiny_clumps.toml\`:"
+echo "150 bodies, members damped with the body's mass, \`clump_mass = \"body\"\`, as LAMMPS does for"
+echo "rigid bodies), each clump a \`fix rigid/small\` body in the deck with this engine's mass, centre"
+echo "and inertia (\`SCN=data/spread/scenarios/tiny_clumps.toml bash bench/spread_cross_engine.sh\`):"
+echo
+SCN="$ROOT/data/spread/scenarios/tiny_clumps.toml" OUT="$ROOT/bench/out/spread_cross_engine_clumps" \
+  bash "$ROOT/bench/spread_cross_engine.sh"

@@ -282,6 +282,33 @@ fn export_refuses_what_lammps_cannot_express_naming_the_key() {
         );
         assert!(!dir.join("deck").join("in.tribospread").exists());
     }
+    // rolling friction exports with the sds law, its spring and dashpot written as given
+    let sds = base.replacen(
+        "rolling_friction = 0.0",
+        "rolling_friction = 0.12\nrolling_law = \"sds\"\nrolling_stiffness_n_m = 0.5\nrolling_damping_n_s_m = 1e-7",
+        1,
+    );
+    let scn = dir.join("sds.toml");
+    std::fs::write(&scn, sds).unwrap();
+    stdout_ok(&[
+        "spread",
+        "--scenario",
+        s(&scn),
+        "--export",
+        "lammps",
+        s(&dir.join("sds")),
+    ]);
+    let input = std::fs::read_to_string(dir.join("sds").join("in.tribospread")).unwrap();
+    assert!(
+        input.contains(
+            "rolling sds 5.00000000000000000e-1 9.99999999999999955e-8 1.19999999999999996e-1"
+        ),
+        "the deck's rolling law: {}",
+        input
+            .lines()
+            .find(|l| l.starts_with("pair_coeff 1 1"))
+            .unwrap_or("")
+    );
     // a preset exports through the same checks: GA's rolling friction is refused by key
     fails_with(
         &[

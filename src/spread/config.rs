@@ -531,9 +531,39 @@ pub struct PowderSpec {
     /// The mass a clump member shows the contact laws: `"exact"` (default: the contact point's
     /// effective mass 1/(1/M + (r×n)ᵀI⁻¹(r×n))) or `"body"` (the clump's mass M, as LIGGGHTS).
     pub clump_mass: dem::rigid::contact_mass::ClumpMass,
+    /// The rolling law: `"epsd"` (default: Ai et al.'s elastic–plastic spring–dashpot, stiffness
+    /// from the contact radius) or `"sds"` (a given spring and dashpot, LAMMPS' `rolling sds`,
+    /// with `rolling_stiffness_n_m` and `rolling_damping_n_s_m`).
+    pub rolling_law: RollingLawKey,
+    /// The `"sds"` rolling spring k_roll, N/m.
+    pub rolling_stiffness_n_m: Option<f64>,
+    /// The `"sds"` rolling dashpot γ_roll, N·s/m.
+    pub rolling_damping_n_s_m: Option<f64>,
+}
+
+/// `powder.rolling_law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RollingLawKey {
+    /// Ai et al.'s EPSD law (the engine's default).
+    #[default]
+    Epsd,
+    /// A spring k_roll and dashpot γ_roll (LAMMPS `rolling sds`).
+    Sds,
 }
 
 impl PowderSpec {
+    /// The engine's rolling law of the powder.
+    pub fn rolling(&self) -> dem::contact::RollingLaw {
+        match self.rolling_law {
+            RollingLawKey::Epsd => dem::contact::RollingLaw::default(),
+            RollingLawKey::Sds => dem::contact::RollingLaw::Sds {
+                k_roll: self.rolling_stiffness_n_m.unwrap_or(0.0),
+                gamma_roll: self.rolling_damping_n_s_m.unwrap_or(0.0),
+            },
+        }
+    }
+
     /// The cohesion of the particle–particle pairs (`None`) or of the particles against a
     /// surface: the pair's own keys where set, the powder's otherwise.
     pub fn pair_cohesion(&self, surface: Option<Surface>) -> PairCohesion {
@@ -601,6 +631,9 @@ impl Default for PowderSpec {
             friction_steel: 0.31,
             elongated_fraction: None,
             clump_mass: Default::default(),
+            rolling_law: RollingLawKey::Epsd,
+            rolling_stiffness_n_m: None,
+            rolling_damping_n_s_m: None,
         }
     }
 }
@@ -1112,6 +1145,35 @@ impl SpreadSpec {
         }
         nonneg("powder.sliding_friction", p.sliding_friction)?;
         nonneg("powder.rolling_friction", p.rolling_friction)?;
+        match p.rolling_law {
+            RollingLawKey::Sds => {
+                for (key, v) in [
+                    ("powder.rolling_stiffness_n_m", p.rolling_stiffness_n_m),
+                    ("powder.rolling_damping_n_s_m", p.rolling_damping_n_s_m),
+                ] {
+                    match v {
+                        None => {
+                            return Err(format!(
+                                "key '{key}' is needed with powder.rolling_law = \"sds\""
+                            ))
+                        }
+                        Some(x) => nonneg(key, x)?,
+                    }
+                }
+            }
+            RollingLawKey::Epsd => {
+                for (key, v) in [
+                    ("powder.rolling_stiffness_n_m", p.rolling_stiffness_n_m),
+                    ("powder.rolling_damping_n_s_m", p.rolling_damping_n_s_m),
+                ] {
+                    if v.is_some() {
+                        return Err(format!(
+                            "key '{key}' is a parameter of powder.rolling_law = \"sds\", not of \"epsd\" (the default)"
+                        ));
+                    }
+                }
+            }
+        }
         nonneg("powder.surface_energy_j_m2", p.surface_energy_j_m2)?;
         nonneg("powder.friction_glass", p.friction_glass)?;
         nonneg("powder.friction_steel", p.friction_steel)?;
@@ -1613,6 +1675,40 @@ mod tests {
                 ),
                 (glass.density, glass.youngs_modulus, glass.poisson)
             );
+        }
+    }
+
+    #[test]
+    fn the_rolling_law_takes_its_own_keys_only() {
+        let spec = |extra: &str| {
+            SpreadSpec::from_toml(&format!("preset = \"prep\"\n[powder]\n{extra}"), "s.toml")
+                .and_then(|s| s.validate().map(|_| s).map_err(ConfigError))
+        };
+        let sds = spec(
+            "rolling_law = \"sds\"\nrolling_stiffness_n_m = 0.5\nrolling_damping_n_s_m = 1e-7\n",
+        )
+        .unwrap();
+        assert_eq!(
+            sds.powder.rolling(),
+            dem::contact::RollingLaw::Sds {
+                k_roll: 0.5,
+                gamma_roll: 1e-7
+            }
+        );
+        assert_eq!(
+            spec("").unwrap().powder.rolling(),
+            dem::contact::RollingLaw::default()
+        );
+        for (extra, key) in [
+            ("rolling_law = \"sds\"\nrolling_stiffness_n_m = 0.5\n", "rolling_damping_n_s_m"),
+            ("rolling_stiffness_n_m = 0.5\n", "rolling_stiffness_n_m"),
+            (
+                "rolling_law = \"sds\"\nrolling_stiffness_n_m = -1.0\nrolling_damping_n_s_m = 0.0\n",
+                "rolling_stiffness_n_m",
+            ),
+        ] {
+            let e = spec(extra).unwrap_err().to_string();
+            assert!(e.contains(key), "{extra}: {e}");
         }
     }
 

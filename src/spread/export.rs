@@ -35,7 +35,7 @@ use std::fmt::Write as _;
 
 use dem::export as dx;
 
-use super::config::{CohesionLaw, Electrostatics, Sides, SpreadSpec};
+use super::config::{CohesionLaw, Electrostatics, RollingLawKey, Sides, SpreadSpec};
 use super::run::{self, BLADE};
 use super::{dumps, RunOptions};
 
@@ -133,10 +133,10 @@ pub fn refuse(spec: &SpreadSpec) -> Result<(), String> {
             "\"sjkr\": the SJKR cohesion has no pair_style granular form (use \"dmt\" or \"off\")",
         );
     }
-    if spec.powder.rolling_friction > 0.0 {
+    if spec.powder.rolling_friction > 0.0 && spec.powder.rolling_law == RollingLawKey::Epsd {
         return no(
             "powder.rolling_friction",
-            "the spreading runs' EPSD rolling law (stiffness from the contact radius) has no LAMMPS form (set it to 0 to export)",
+            "the EPSD rolling law (powder.rolling_law = \"epsd\", stiffness from the contact radius) has no LAMMPS form (set it to 0, or use powder.rolling_law = \"sds\" with rolling_stiffness_n_m and rolling_damping_n_s_m)",
         );
     }
     Ok(())

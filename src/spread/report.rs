@@ -155,6 +155,14 @@ pub fn summary(r: &SpreadResult) -> Value {
             "relax_s": r.relax_s,
             "friction_particle_particle": s.powder.sliding_friction,
             "rolling_friction": s.powder.rolling_friction,
+            "rolling_law": match s.powder.rolling_law {
+                super::config::RollingLawKey::Epsd => "epsd (Ai et al. 2011: k_r = 2.25 mu_r^2 k_n R*^2, damping ratio 0.3)".to_string(),
+                super::config::RollingLawKey::Sds => format!(
+                    "sds (k_roll {:e} N/m, gamma_roll {:e} N s/m)",
+                    s.powder.rolling_stiffness_n_m.unwrap_or(0.0),
+                    s.powder.rolling_damping_n_s_m.unwrap_or(0.0)
+                ),
+            },
             "surface_energy_J_m2": s.powder.surface_energy_j_m2,
             "friction_particle_steel": s.powder.friction_steel,
             "friction_particle_glass": s.powder.friction_glass,

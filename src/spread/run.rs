@@ -432,6 +432,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     let mut model = dem::contact::ContactModel {
         cohesion_scaling: g.cohesion_scaling,
         clump_mass: p.clump_mass,
+        rolling: p.rolling(),
         ..dem::contact::ContactModel::default()
     };
     let cohesions = [coh_pp, coh_steel, coh_glass];

@@ -7,6 +7,8 @@
 #   charge              + charge stage
 #   charge_field        + charge + field at their defaults (the goal: under 1.5x contact_only)
 #   conductor_field     + charge (model = "conductor", GA's film) + field with [field.conductors]
+#   conductor_field_d2  the same, the induced dipoles recomputed at every 2nd field evaluation
+#                       ([field.conductors] dipole_every = 2; their error: bench/dem_conductor_hold.sh)
 #   charge_field_r10    + charge + field, relaxation every 10 steps ([charge] relax_every = 10)
 #   charge_field_k1     + charge + field (multipole) recomputed every step
 #   charge_direct_k1    + charge + field, direct sum, every step (the reference method)
@@ -62,6 +64,7 @@ base > "$OUT/contact_only.toml"
 conductor=$'model = "conductor"\nfilm_thickness_m = 18.9e-9\nfilm_permittivity = 12.0'
 conductor_field=$'\n[field.conductors]\nfilm_thickness_m = 18.9e-9\nfilm_permittivity = 12.0'
 { base; echo "$charge"; echo "$conductor"; field ""; echo "$conductor_field"; } > "$OUT/conductor_field.toml"
+{ base; echo "$charge"; echo "$conductor"; field ""; echo "$conductor_field"; echo "dipole_every = 2"; } > "$OUT/conductor_field_d2.toml"
 { base | sed -e "s|^steps = .*|steps = 60|"; echo "$charge"; field $'update_every = 1\nmethod = "direct"'; } > "$OUT/charge_direct_k1.toml"
 { base; echo "$charge"; field $'update_every = 50\nmethod = "direct"'; } > "$OUT/charge_direct_k50.toml"
 
@@ -143,7 +146,7 @@ row='%-18s %14.4g %7.3f %8.3f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n'
 printf "$fmt" case particle_steps_s cost_x cost_x_nc in_run_x in_run_f contact_s neigh_s integr_s field_s charge_s
 printf "$row" contact_only "$ref" 1 1 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
 dflt=-; dflt_nc=-; dflt_ir=-; dflt_irf=-; cond_x=-
-for c in charge charge_field conductor_field charge_field_r10 charge_field_k1 charge_direct_k1 charge_direct_k50; do
+for c in charge charge_field conductor_field conductor_field_d2 charge_field_r10 charge_field_k1 charge_direct_k1 charge_direct_k50; do
   want "$c" || continue
   if [ -s "$OUT/$c.jsonl" ] && [ "$c" = charge -o "$c" = charge_field ]; then
     read -r r w cc nn ii ff qq < <(python3 -c "$summ" < "$OUT/$c.jsonl")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Wall-clock cost of the charge and field stages, the conductor model among them, relative to
 # the contact-only step (peer bed, one thread, 300 steps, best of 2; bench/dem_field.sh in its
-# default mode; about 6 minutes).
+# default mode), and the error of holding the field's slow parts (bench/dem_conductor_hold.sh;
+# about 8 minutes in all).
 source "$(dirname "$0")/_lib.bash"
 echo "## Step cost with the conductor model"
 echo
@@ -12,3 +13,11 @@ echo
 echo '```'
 STEPS=300 REPEAT=2 bash "$ROOT/bench/dem_field.sh"
 echo '```'
+echo
+echo "Holding the slow parts of the field stage against recomputing them every step:"
+echo "\`BIN=target/release/tribospread bash bench/dem_conductor_hold.sh\` (the case"
+echo "\`conductor_field\` at 290 steps, 40 steps after its last field evaluation; charges and forces"
+echo "against the run with \`update_every = 1\`; \`dipole_every\` = m recomputes the induced dipoles"
+echo "at every m-th field evaluation only, default 1):"
+echo
+bash "$ROOT/bench/dem_conductor_hold.sh"

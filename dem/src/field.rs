@@ -58,7 +58,14 @@
 //! With `[field.conductors]` the cores are also polarised (module `polarise`): each carries the
 //! induced dipole 4π ε0 a³ E in the held field E of the other charges and feels the force of
 //! that dipole in the gradient of every charge within `dipole_range_diameters`, held like the
-//! field.
+//! field; with `dipole_every` = m > 1 recomputed at every m-th evaluation of the field only
+//! (and after a re-order), held in between (a longer time step for the slowest part of the
+//! stage; its error on the peer bed is in docs/results.md).
+//!
+//! **In the step**, the part of the stage that needs no force comes before the pair loop
+//! ([`FieldStage::prepare`]): the held field recomputed when stale and, with conductors, the
+//! near pairs' force forms, which the pair loop adds in its visit of each pair; the rest
+//! ([`FieldStage::apply`]) follows the wall loop.
 //!
 //! Not modelled: dielectric polarisation of the glass walls, the far field beyond r_c,
 //! dipole–dipole forces.
@@ -67,7 +74,7 @@ mod multipole;
 mod near;
 mod polarise;
 pub use multipole::FieldKernel;
-pub use near::NearConductors;
+pub use near::{NearConductors, NearSlot};
 pub use polarise::dipole_in_charge_field;
 
 use crate::laws::electrostatic::FengHays;
@@ -232,9 +239,13 @@ pub struct FieldStage {
     pub dipole_pairs: u64,
     #[serde(skip)]
     dipole_cells: Cells,
-    /// Near pairs given the conductor force in the last step (not part of the state).
+    /// Near pairs listed for the conductor force in the last step (not part of the state).
     #[serde(skip)]
     pub near_pairs: u64,
+    /// Step of the last [`FieldStage::prepare`] whose near forces the pair loop adds (not part
+    /// of the state).
+    #[serde(skip)]
+    near_in_pairs: Option<u64>,
     /// Neighbour-list builds when the particle ids were last compared (particles are
     /// re-ordered only when the list is rebuilt).
     #[serde(skip)]
@@ -378,6 +389,7 @@ impl FieldStage {
             dipole_pairs: 0,
             dipole_cells: Cells::default(),
             near_pairs: 0,
+            near_in_pairs: None,
             builds_seen: u64::MAX,
         })
     }
@@ -399,15 +411,9 @@ impl FieldStage {
         })
     }
 
-    /// Adds the electrostatic forces of the current state to `s.force`.
-    pub(crate) fn apply(&mut self, env: &Env, s: &mut Spheres) {
-        let t0 = std::time::Instant::now();
-        let n = s.len();
-        let any = s.charge.iter().any(|&q| q != 0.0);
-        if !any {
-            self.time_s += t0.elapsed().as_secs_f64();
-            return;
-        }
+    /// Whether the held field of the other charges is to be recomputed at this state: none is
+    /// held, the particles were re-ordered, or `update_every` steps have passed.
+    fn is_stale(&mut self, env: &Env, s: &Spheres) -> bool {
         // re-ordered particles: compared only after a list rebuild (the only place they move)
         let reordered = if self.builds_seen != env.nlist.builds {
             self.builds_seen = env.nlist.builds;
@@ -415,10 +421,49 @@ impl FieldStage {
         } else {
             false
         };
-        let stale = self.e_others.len() != n
+        self.e_others.len() != s.len()
             || reordered
             || env.step >= self.last_update.saturating_add(self.spec.update_every)
-            || env.step < self.last_update;
+            || env.step < self.last_update
+    }
+
+    /// The part of a step's field stage that comes before the pair loop: the held field
+    /// recomputed when it is stale (as [`FieldStage::apply`] would), and, with
+    /// `[field.conductors]`, the near pairs' force forms per slot of the neighbour list, which
+    /// the pair loop adds in its own visit of each pair (module `near`; no second pass over
+    /// the pairs). None without conductors or without a charge; then `apply` does it all.
+    pub(crate) fn prepare(&mut self, env: &Env, s: &Spheres) -> Option<&[NearSlot]> {
+        let nc = self.spec.conductors?;
+        let t0 = std::time::Instant::now();
+        if !s.charge.iter().any(|&q| q != 0.0) {
+            self.time_s += t0.elapsed().as_secs_f64();
+            return None;
+        }
+        let stale = self.is_stale(env, s);
+        if stale {
+            self.update(env, s);
+        }
+        let (slots, count) = near::prepare_slots(&nc, &mut self.near, env, s, stale, self.plane);
+        self.near_pairs = count;
+        self.near_in_pairs = Some(env.step);
+        self.time_s += t0.elapsed().as_secs_f64();
+        Some(slots)
+    }
+
+    /// Adds the electrostatic forces of the current state to `s.force`. After
+    /// [`FieldStage::prepare`] at this step (`near_in_pairs`), the near pairs' conductor
+    /// forces were added by the pair loop and are left out here.
+    pub(crate) fn apply(&mut self, env: &Env, s: &mut Spheres, near_in_pairs: bool) {
+        let t0 = std::time::Instant::now();
+        let n = s.len();
+        let any = s.charge.iter().any(|&q| q != 0.0);
+        if !any {
+            self.time_s += t0.elapsed().as_secs_f64();
+            return;
+        }
+        let near_in_pairs = near_in_pairs && self.near_in_pairs == Some(env.step);
+        self.near_in_pairs = None;
+        let stale = self.is_stale(env, s);
         if stale {
             self.update(env, s);
         }
@@ -450,7 +495,11 @@ impl FieldStage {
                 alpha: self.spec.feng_hays.alpha,
                 material: self.plane_material,
             });
-            self.near_pairs = near::add_near_forces(&nc, &mut self.near, env, s, stale, plate);
+            if near_in_pairs {
+                near::add_plate_forces(&nc, &mut self.near, env, s, stale, plate);
+            } else {
+                self.near_pairs = near::add_near_forces(&nc, &mut self.near, env, s, stale, plate);
+            }
             if nc.induced_dipoles && self.dipole_force.len() == n {
                 for (f, d) in s.force[..n].iter_mut().zip(&self.dipole_force) {
                     *f = add(*f, *d);
@@ -504,9 +553,17 @@ impl FieldStage {
             }
         }
         remove_sibling_fields(env, s, &mut e);
-        self.dipole_force.clear();
-        self.dipole_pairs = 0;
-        if let Some(nc) = self.spec.conductors.filter(|c| c.induced_dipoles) {
+        // the dipoles' forces: recomputed at every `dipole_every`-th evaluation (and whenever
+        // the particles were re-ordered), held with the field in between
+        let dipoles = self.spec.conductors.filter(|c| c.induced_dipoles);
+        let held = dipoles.is_some_and(|nc| {
+            self.updates % nc.dipole_every != 0 && self.dipole_force.len() == n && self.ids == s.id
+        });
+        if !held {
+            self.dipole_force.clear();
+            self.dipole_pairs = 0;
+        }
+        if let Some(nc) = dipoles.filter(|_| !held) {
             let dmax = 2.0 * s.radius.iter().cloned().fold(0.0, f64::max);
             let range = (nc.dipole_range_diameters * dmax).min(self.cutoff_m);
             if range > 0.0 {

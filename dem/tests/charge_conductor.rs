@@ -254,6 +254,12 @@ fn holm_conductance_scales_the_relaxation_rate_with_the_contact_radius() {
 /// the charge moved; and the run does not depend on the thread count, and resumes from a
 /// checkpoint bit for bit.
 fn colliding_box(seed: u64, field: bool) -> World {
+    colliding_box_with(seed, field, 1)
+}
+
+/// [`colliding_box`] with the induced dipoles refreshed at every `dipole_every`-th field
+/// evaluation.
+fn colliding_box_with(seed: u64, field: bool, dipole_every: u64) -> World {
     let l = 2.2e-4;
     let (mut b, pa, pb, _) = builder([l; 3], true, 0.0);
     let mut rng = dem::rng::seeded(seed);
@@ -293,10 +299,10 @@ fn colliding_box(seed: u64, field: bool) -> World {
         // the near field and the induced dipoles of the cores, held for 10 steps
         w.enable_field(dem::field::FieldSpec {
             update_every: 10,
-            conductors: Some(dem::field::NearConductors::new(
-                FILM.thickness_m,
-                FILM.permittivity,
-            )),
+            conductors: Some(dem::field::NearConductors {
+                dipole_every,
+                ..dem::field::NearConductors::new(FILM.thickness_m, FILM.permittivity)
+            }),
             ..dem::field::FieldSpec::default()
         })
         .unwrap();
@@ -318,15 +324,15 @@ fn charge_is_conserved_in_a_closed_box_of_conductors() {
     assert!((q1 - q0).abs() < 1e-12 * scale, "{q0} C -> {q1} C");
 }
 
-#[test]
-fn the_conductor_model_is_independent_of_the_thread_count_and_resumes_bit_identically() {
+/// The check of the test below for one refresh interval of the induced dipoles.
+fn independent_of_the_thread_count_and_resumed_bit_identically(dipole_every: u64) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let mut w = colliding_box(5, true);
+            let mut w = colliding_box_with(5, true, dipole_every);
             for _ in 0..600 {
                 w.step().unwrap();
             }
@@ -342,7 +348,7 @@ fn the_conductor_model_is_independent_of_the_thread_count_and_resumes_bit_identi
             assert_eq!(a.spheres.x[i][k].to_bits(), b.spheres.x[i][k].to_bits());
         }
     }
-    let mut w = colliding_box(5, true);
+    let mut w = colliding_box_with(5, true, dipole_every);
     for _ in 0..300 {
         w.step().unwrap();
     }
@@ -359,6 +365,48 @@ fn the_conductor_model_is_independent_of_the_thread_count_and_resumes_bit_identi
             assert_eq!(w.spheres.x[i][k].to_bits(), r.spheres.x[i][k].to_bits());
         }
     }
+}
+
+#[test]
+fn the_conductor_model_is_independent_of_the_thread_count_and_resumes_bit_identically() {
+    independent_of_the_thread_count_and_resumed_bit_identically(1);
+}
+
+/// The same with the induced dipoles held over three field evaluations (the resume falls
+/// inside a period: the run resumes with the held dipoles).
+#[test]
+fn held_induced_dipoles_are_independent_of_the_thread_count_and_resume_bit_identically() {
+    independent_of_the_thread_count_and_resumed_bit_identically(3);
+}
+
+/// `dipole_every` holds the dipoles' forces between their refreshes: with 3 they are those of
+/// the first evaluation until the fourth, and the run is that of the one refreshed at every
+/// evaluation, bit for bit, until the first evaluation whose dipoles are held.
+#[test]
+fn the_induced_dipoles_are_held_for_dipole_every_field_evaluations() {
+    let mut a = colliding_box_with(5, true, 1);
+    let mut b = colliding_box_with(5, true, 3);
+    let mut first_diff = None;
+    for step in 1..=40u64 {
+        a.step().unwrap();
+        b.step().unwrap();
+        let same = (0..a.spheres.len()).all(|i| {
+            (0..3).all(|k| a.spheres.force[i][k].to_bits() == b.spheres.force[i][k].to_bits())
+        });
+        if !same && first_diff.is_none() {
+            first_diff = Some(step);
+        }
+    }
+    // field evaluations at the setup (step 0), then every 10 steps (and after a re-order,
+    // which refreshes the dipoles too): the second is the first whose dipoles can be held
+    assert!(
+        first_diff.is_some_and(|s| s >= 10),
+        "identical until the second evaluation, then held: first difference at {first_diff:?}"
+    );
+    assert_eq!(
+        b.field.as_ref().unwrap().updates,
+        a.field.as_ref().unwrap().updates
+    );
 }
 
 /// Bad settings are refused with a message naming the key.

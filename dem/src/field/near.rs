@@ -11,7 +11,12 @@
 //! neighbour-list rebuild, each with the quadratic form of its force in the two charges
 //! (½ qᵀ P (∂C/∂s) P q, P = C⁻¹: three numbers, so that a step's force takes no division
 //! beyond the centre distance's); the force is computed every step with the current charges and
-//! positions, serially in list order (the result does not depend on the thread count). A
+//! positions. In a step the pair loop adds it in its own visit of the pair: before that loop
+//! the field stage ([`super::FieldStage::prepare`]) hands it the force forms per slot of the
+//! neighbour list ([`NearSlot`]), so the near pairs take no second pass over the list, and
+//! their forces are summed with the contact forces in list order (the result does not depend on
+//! the thread count). A force evaluation outside the step ([`crate::world::World::field_forces`])
+//! sums them in the field stage's own loop over the near pairs, to the same values. A
 //! touching pair (overlap ≥ 0: the films in contact) sits at the film gap whatever its overlap,
 //! so its matrix is exact while it stays in contact; a pair apart keeps the matrix of its gap at
 //! the refresh (the error of holding it is that of the held far field), and a pair that comes
@@ -73,6 +78,15 @@ pub struct NearConductors {
     /// (default 2; at most the field's cutoff).
     #[serde(default = "default_dipole_range")]
     pub dipole_range_diameters: f64,
+    /// The induced dipoles' forces are recomputed at every this many evaluations of the field
+    /// of the other charges and held in between (default 1: at each; a multiple time step for
+    /// the slowest part of the field, whose error is measured in docs/results.md).
+    #[serde(default = "default_dipole_every")]
+    pub dipole_every: u64,
+}
+
+fn default_dipole_every() -> u64 {
+    1
 }
 
 fn default_gap_radii() -> f64 {
@@ -97,6 +111,7 @@ impl NearConductors {
             gap_radii: default_gap_radii(),
             induced_dipoles: true,
             dipole_range_diameters: default_dipole_range(),
+            dipole_every: default_dipole_every(),
         }
     }
 
@@ -114,6 +129,9 @@ impl NearConductors {
                 "field.conductors.dipole_range_diameters must be finite and >= 0, got {}",
                 self.dipole_range_diameters
             ));
+        }
+        if self.dipole_every == 0 {
+            return Err("field.conductors.dipole_every must be >= 1".into());
         }
         Ok(())
     }
@@ -178,6 +196,38 @@ impl NearForce {
     }
 }
 
+/// The force form of one slot of the neighbour list as the pair loop reads it
+/// ([`NearSlot::pair_force`]): the quadratic form of a near pair ([`NearForce::m`]) and
+/// R_i + R_j; a slot that is no near pair has `touch` = 0.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NearSlot {
+    m: [f64; 3],
+    touch: f64,
+}
+
+impl NearSlot {
+    /// The conductor force less the point-charge force of the pair of charges `qi`, `qj` at
+    /// centre distance `dist` (m; > 0), N, positive = repulsive, with the excess of a touching
+    /// pair scaled by `cohesion_factor`; None for a slot that is no near pair, or two neutral
+    /// bodies. The same arithmetic as the field stage's own near loop.
+    #[inline(always)]
+    pub fn pair_force(&self, qi: f64, qj: f64, dist: f64, cohesion_factor: f64) -> Option<f64> {
+        if self.touch <= 0.0 || (qi == 0.0 && qj == 0.0) {
+            return None;
+        }
+        let inv = 1.0 / dist;
+        let m = &self.m;
+        let f_cond = m[0] * qi * qi + 2.0 * m[1] * qi * qj + m[2] * qj * qj;
+        let f_point = COULOMB_K * qi * qj * inv * inv;
+        let k = if dist <= self.touch {
+            cohesion_factor
+        } else {
+            1.0
+        };
+        Some(k * (f_cond - f_point))
+    }
+}
+
 /// The near pairs and their matrices, refreshed with the field (every `update_every` steps)
 /// and after a neighbour-list rebuild; part of the state (a resumed run holds the same
 /// matrices as the uninterrupted one).
@@ -187,11 +237,22 @@ pub(super) struct NearCache {
     /// The force form of each of `pairs` (derived from them; rebuilt after a resume).
     #[serde(skip)]
     forces: Vec<NearForce>,
+    /// The force forms per slot of the neighbour list (derived from `forces`, for the pair
+    /// loop; empty until [`prepare_slots`] fills them).
+    #[serde(skip)]
+    slots: Vec<NearSlot>,
+    /// Neighbour-list builds when `slots` was filled (u64::MAX: not filled).
+    #[serde(skip, default = "no_builds")]
+    slots_builds: u64,
     /// Particles near the image plane at the refresh, with |∂C/∂s|/(2 C²) of their core against
     /// the plane across the film (1/(F·m)): the attraction at charge q is that times q².
     plate: Vec<(u32, f64)>,
     builds: u64,
     valid: bool,
+}
+
+fn no_builds() -> u64 {
+    u64::MAX
 }
 
 /// Lists the near pairs of the neighbour list (surface gap below `gap_radii` × the smaller
@@ -251,11 +312,109 @@ fn refresh(
         .extend(cache.pairs.iter().map(|p| NearForce::of(p, s)));
     cache.builds = nl.builds;
     cache.valid = true;
+    cache.slots_builds = u64::MAX;
+}
+
+/// Refreshes the near pairs when `refresh_now`, the list was rebuilt, or none is held (the
+/// matrices of [`add_near_forces`]), and derives their force forms.
+fn ensure_fresh(
+    nc: &NearConductors,
+    cache: &mut NearCache,
+    env: &Env,
+    s: &Spheres,
+    refresh_now: bool,
+    plane: Option<(Vec3, Vec3)>,
+) {
+    if refresh_now || !cache.valid || cache.builds != env.nlist.builds {
+        refresh(nc, cache, env, s, plane);
+    }
+    if cache.forces.len() != cache.pairs.len() {
+        cache.forces.clear();
+        cache
+            .forces
+            .extend(cache.pairs.iter().map(|p| NearForce::of(p, s)));
+        cache.slots_builds = u64::MAX;
+    }
+}
+
+/// The near pairs' force forms per slot of the neighbour list, for the pair loop to add the
+/// conductor force of each near pair in its own visit of the pair (refreshed as
+/// [`add_near_forces`] refreshes them). The slot of a near pair (i, j) is the entry of j in
+/// row i of the list, where the refresh found it. Returns the table and the number of near
+/// pairs in it.
+pub(super) fn prepare_slots<'a>(
+    nc: &NearConductors,
+    cache: &'a mut NearCache,
+    env: &Env,
+    s: &Spheres,
+    refresh_now: bool,
+    plane: Option<(Vec3, Vec3)>,
+) -> (&'a [NearSlot], u64) {
+    ensure_fresh(nc, cache, env, s, refresh_now, plane);
+    let nl = env.nlist;
+    if cache.slots_builds != nl.builds || cache.slots.len() != nl.j.len() {
+        cache.slots.clear();
+        cache.slots.resize(nl.j.len(), NearSlot::default());
+        for p in &cache.forces {
+            let (i, j) = (p.i as usize, p.j);
+            let (a, b) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+            if let Some(k) = nl.j[a..b].iter().position(|&x| x == j) {
+                cache.slots[a + k] = NearSlot {
+                    m: p.m,
+                    touch: p.touch,
+                };
+            }
+        }
+        cache.slots_builds = nl.builds;
+    }
+    (&cache.slots, cache.forces.len() as u64)
+}
+
+/// Adds, for every charged particle touching the image plane, the core's attraction across its
+/// film in place of eq 10's image term (the matrices refreshed as in [`add_near_forces`]).
+pub(super) fn add_plate_forces(
+    nc: &NearConductors,
+    cache: &mut NearCache,
+    env: &Env,
+    s: &mut Spheres,
+    refresh_now: bool,
+    plate: Option<PlateContact>,
+) {
+    ensure_fresh(
+        nc,
+        cache,
+        env,
+        s,
+        refresh_now,
+        plate.map(|p| (p.point, p.normal)),
+    );
+    let Some(pl) = plate else {
+        return;
+    };
+    for &(i, a) in &cache.plate {
+        let i = i as usize;
+        let (q, r) = (s.charge[i], s.radius[i]);
+        if q == 0.0 || dot(sub(s.x[i], pl.point), pl.normal) > r + pl.contact_gap {
+            continue;
+        }
+        // eq 10's image term q²/(16π ε0 r²) out, the core's attraction across its film in
+        let image = pl.alpha * COULOMB_K * q * q / (4.0 * r * r);
+        let k = pl
+            .material
+            .map_or(1.0, |m| env.coeffs(s.material[i], m).cohesion_factor);
+        let f = scale(pl.normal, k * (image - a * q * q));
+        for k in 0..3 {
+            s.force[i][k] += f[k];
+        }
+    }
 }
 
 /// Adds, for every near pair with a charge, the conductor force less the point-charge force,
 /// with the current charges and positions and the matrices of the last refresh (made now when
-/// `refresh_now`, the list was rebuilt, or none is held). Returns the number of pairs corrected.
+/// `refresh_now`, the list was rebuilt, or none is held), and the plate's attraction
+/// ([`add_plate_forces`]): the field stage's own loop over the near pairs, for a force
+/// evaluation outside the step (the step adds the pairs' part in the pair loop,
+/// [`prepare_slots`]). Returns the number of pairs corrected.
 pub(super) fn add_near_forces(
     nc: &NearConductors,
     cache: &mut NearCache,
@@ -264,41 +423,11 @@ pub(super) fn add_near_forces(
     refresh_now: bool,
     plate: Option<PlateContact>,
 ) -> u64 {
-    if refresh_now || !cache.valid || cache.builds != env.nlist.builds {
-        refresh(nc, cache, env, s, plate.map(|p| (p.point, p.normal)));
-    }
-    if let Some(pl) = plate {
-        for &(i, a) in &cache.plate {
-            let i = i as usize;
-            let (q, r) = (s.charge[i], s.radius[i]);
-            if q == 0.0 || dot(sub(s.x[i], pl.point), pl.normal) > r + pl.contact_gap {
-                continue;
-            }
-            // eq 10's image term q²/(16π ε0 r²) out, the core's attraction across its film in
-            let image = pl.alpha * COULOMB_K * q * q / (4.0 * r * r);
-            let k = pl
-                .material
-                .map_or(1.0, |m| env.coeffs(s.material[i], m).cohesion_factor);
-            let f = scale(pl.normal, k * (image - a * q * q));
-            for k in 0..3 {
-                s.force[i][k] += f[k];
-            }
-        }
-    }
-    if cache.forces.len() != cache.pairs.len() {
-        cache.forces.clear();
-        cache
-            .forces
-            .extend(cache.pairs.iter().map(|p| NearForce::of(p, s)));
-    }
+    add_plate_forces(nc, cache, env, s, refresh_now, plate);
     let mut count = 0;
     let (x, q) = (&s.x, &s.charge);
     for p in &cache.forces {
         let (i, j) = (p.i as usize, p.j as usize);
-        let (qi, qj) = (q[i], q[j]);
-        if qi == 0.0 && qj == 0.0 {
-            continue;
-        }
         let mut d = sub(x[j], x[i]);
         env.domain.min_image(&mut d);
         let r2 = dot(d, d);
@@ -306,17 +435,16 @@ pub(super) fn add_near_forces(
             continue;
         }
         let dist = r2.sqrt();
-        let inv = 1.0 / dist;
-        let f_cond = p.m[0] * qi * qi + 2.0 * p.m[1] * qi * qj + p.m[2] * qj * qj;
-        let f_point = COULOMB_K * qi * qj * inv * inv;
-        // touching films: the excess scaled like DMT's pull-off for a softened contact
-        let k = if dist <= p.touch {
-            env.coeffs(p.mat[0], p.mat[1]).cohesion_factor
-        } else {
-            1.0
+        let slot = NearSlot {
+            m: p.m,
+            touch: p.touch,
+        };
+        let k = env.coeffs(p.mat[0], p.mat[1]).cohesion_factor;
+        let Some(f) = slot.pair_force(q[i], q[j], dist, k) else {
+            continue;
         };
         // repulsive positive along i → j: j is pushed along +d, i along −d
-        let f = scale(d, k * (f_cond - f_point) * inv);
+        let f = scale(d, f / dist);
         for a in 0..3 {
             s.force[j][a] += f[a];
             s.force[i][a] -= f[a];

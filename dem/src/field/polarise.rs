@@ -23,8 +23,9 @@
 //! Members of one clump do not act on each other (rigid body). Left out: dipole–dipole
 //! forces (second order in the polarisability) and a dipole's own image.
 //!
-//! Computed with the field of the other charges (every `update_every` steps, after a re-order)
-//! and held in between like that field; serially in particle and cell order, so the result
+//! Computed with the field of the other charges (every `update_every` steps, after a re-order;
+//! with `dipole_every` = m only at every m-th of those evaluations and after a re-order) and
+//! held in between like that field; serially in particle and cell order, so the result
 //! does not depend on the thread count. A pair of two charges is visited once, from its lower
 //! index, for both of its dipoles (they share the distance and its powers); a neutral target
 //! is visited as a dipole only. Cell slabs whose sources are all beyond the range from the

@@ -11,8 +11,11 @@
 //! 2. **neighbors** — the Verlet list rebuilt (periodic positions wrapped, particles re-ordered
 //!    every `sort_every` steps) when a particle moved more than skin/2 ([`neighbors`]);
 //! 3. **pairs** — gravity, then every listed pair: geometry built once, the contact model
-//!    ([`crate::contact::evaluate`]), and, with the charge stage on, its per-contact pass as
-//!    the loop's [`crate::contact::hook::PairHook`] ([`pairs`]);
+//!    ([`crate::contact::evaluate`]), with the field stage's metal cores the conductor force of
+//!    a near pair (its force forms handed over by [`crate::field::FieldStage::prepare`] before
+//!    the loop, timed as the field stage's, which also recomputes the held field there when it
+//!    is stale), and, with the charge stage on, its per-contact pass as the loop's
+//!    [`crate::contact::hook::PairHook`] ([`pairs`]);
 //! 4. **walls** — every particle against every wall, through the same contact model; with the
 //!    charge stage on, each (particle, wall) slot's overlap and approach speed are written for
 //!    it ([`walls`]);
@@ -134,6 +137,10 @@ pub(crate) struct Scratch {
     /// The stages run, in order (tests only).
     #[cfg(test)]
     pub(crate) trace: Vec<Stage>,
+    /// Leave the near conductor pairs to the field stage's own loop instead of the pair loop
+    /// (tests only: the two must agree).
+    #[cfg(test)]
+    pub(crate) near_in_field: bool,
 }
 
 impl Scratch {
@@ -262,7 +269,21 @@ impl World {
         let par = parallel();
         self.scratch.enter(Stage::Pairs);
         gravity(&mut self.spheres, self.gravity, par);
-        let ctx = pair_ctx!(self, dt_hist);
+        // the field stage's part before the pair loop: its held field when stale, and the near
+        // conductor pairs, whose force the pair loop adds in its visit of each pair
+        // (timed as the field stage's, not the pairs')
+        let t_field = std::time::Instant::now();
+        #[cfg(test)]
+        let fused = !self.scratch.near_in_field;
+        #[cfg(not(test))]
+        let fused = true;
+        let near = match self.field.as_mut().filter(|_| fused) {
+            Some(f) => f.prepare(&env!(self), &self.spheres),
+            None => None,
+        };
+        let t_field = t_field.elapsed();
+        let near_in_pairs = near.is_some();
+        let ctx = pair_ctx!(self, dt_hist).with_near(near);
         let chunk = if par { pairs::CHUNK } else { usize::MAX };
         let charge = self.charge.as_mut().filter(|_| charge_pass);
         let tally = match charge {
@@ -290,7 +311,7 @@ impl World {
         stats.max_overlap_ratio = max_ratio;
         stats.max_overlap_particle = if max_p == u32::MAX { 0 } else { max_p };
         let t1 = std::time::Instant::now();
-        self.times.pairs += (t1 - t0).as_secs_f64();
+        self.times.pairs += (t1 - t0).saturating_sub(t_field).as_secs_f64();
         if !self.walls.is_empty() && n > 0 {
             self.scratch.enter(Stage::Walls);
             let nw = self.walls.len();
@@ -319,7 +340,7 @@ impl World {
         self.stats = stats;
         if let Some(f) = self.field.as_mut() {
             self.scratch.enter(Stage::Field);
-            f.apply(&env!(self), &mut self.spheres);
+            f.apply(&env!(self), &mut self.spheres, near_in_pairs);
         }
         if !self.clumps.is_empty() {
             self.scratch.enter(Stage::Clumps);
@@ -395,7 +416,7 @@ impl World {
             c.cohesion_factor = 1.0;
         }
         let f = w.field.as_mut()?;
-        f.apply(&env!(w), &mut w.spheres);
+        f.apply(&env!(w), &mut w.spheres, false);
         Some(w.spheres.force)
     }
 
@@ -446,7 +467,7 @@ impl World {
             }
         }
         if let Some(f) = w.field.as_mut() {
-            f.apply(&env!(w), &mut w.spheres);
+            f.apply(&env!(w), &mut w.spheres, false);
             if !finite(&w) {
                 return Stage::Field;
             }

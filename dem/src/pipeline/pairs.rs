@@ -1,6 +1,8 @@
 //! The pair-forces stage: every listed pair of the neighbour list, its geometry built once
-//! ([`ContactGeometry::pair`]), its force from the contact model ([`crate::contact::evaluate`]),
-//! summed to both particles in the order of the pair list; generic over a [`PairHook`], the
+//! ([`ContactGeometry::pair`]), its force from the contact model ([`crate::contact::evaluate`])
+//! and, for a near pair of metal cores, the field stage's conductor force ([`NearSlot`]; in
+//! contact or apart), summed to both particles in the order of the pair list; generic over a
+//! [`PairHook`], the
 //! per-pair pass of another stage (the charge stage's), which the loop calls without knowing
 //! its types.
 //!
@@ -14,10 +16,11 @@ use crate::contact::hook::{PairAt, PairHook};
 use crate::contact::{
     evaluate, ContactGeometry, ContactHistory, ContactModel, ExtraTerms, PairCoeffs, PairOut, Side,
 };
+use crate::field::NearSlot;
 use crate::neighbor::{Domain, NeighborList};
 use crate::particles::Spheres;
 use crate::rigid::contact_mass::{pair_effective_mass, MemberArm};
-use crate::vec3::{add, sub, Vec3};
+use crate::vec3::{add, scale, sub, Vec3};
 use rayon::prelude::*;
 
 /// Pairs per chunk of the parallel loop (and of a hook's [`PairHook::Local`] there).
@@ -104,6 +107,9 @@ pub(crate) struct PairCtx<'a, X: ExtraTable> {
     extra: &'a X,
     dt: f64,
     range: f64,
+    /// The field stage's near conductor pairs per slot of the neighbour list
+    /// ([`crate::field::FieldStage::prepare`]): their force is added in the pair's visit.
+    near: Option<&'a [NearSlot]>,
 }
 
 impl<'a> PairCtx<'a, ExtraTerms> {
@@ -135,7 +141,14 @@ impl<'a> PairCtx<'a, ExtraTerms> {
             extra: &model.extra,
             dt,
             range,
+            near: None,
         }
+    }
+
+    /// The same loop, which also adds the conductor force of the near pairs of `near` (one
+    /// entry per slot of the neighbour list).
+    pub(crate) fn with_near(self, near: Option<&'a [NearSlot]>) -> Self {
+        PairCtx { near, ..self }
     }
 }
 
@@ -155,6 +168,7 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
             extra,
             dt: self.dt,
             range: self.range,
+            near: self.near,
         }
     }
 
@@ -200,13 +214,39 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
         let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         let ri = at!(s.radius, i);
         let rj = at!(s.radius, j);
+        let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
+        // a near pair of conductors: the field stage's force of the pair, along d (on i)
+        let near = match self.near {
+            Some(t) if rsq > 0.0 => {
+                let dist = rsq.sqrt();
+                let f = t[k].pair_force(
+                    at!(s.charge, i),
+                    at!(s.charge, j),
+                    dist,
+                    self.coeffs[ck].cohesion_factor,
+                );
+                f.map(|f| scale(d, f / dist))
+            }
+            _ => None,
+        };
+        let with_near = |out: Option<PairOut>| match (out, near) {
+            (Some(mut o), Some(f)) => {
+                o.force = add(o.force, f);
+                Some(o)
+            }
+            (None, Some(f)) => Some(PairOut {
+                force: f,
+                ..PairOut::default()
+            }),
+            (out, None) => out,
+        };
         let reach = ri + rj + self.range;
         if rsq >= reach * reach || rsq == 0.0 {
             if h.is_active() {
                 *h = ContactHistory::default();
             }
             hook.apart(local, kk);
-            return None;
+            return with_near(None).map(|o| (o, None));
         }
         let side = |p: usize, radius: f64| Side {
             radius,
@@ -225,7 +265,6 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
                 g.m_eff,
             );
         }
-        let ck = at!(s.material, i) as usize * self.nm + at!(s.material, j) as usize;
         let c = &self.coeffs[ck];
         let out = evaluate(self.model, Some(self.extra), c, &mut g, h, self.dt, || {
             PairBodies {
@@ -240,10 +279,10 @@ impl<'a, X: ExtraTable> PairCtx<'a, X> {
                 ratio: g.delta / r_min,
                 smaller: smaller as u32,
             };
-            out.map(|o| (o, Some(touch)))
+            with_near(out).map(|o| (o, Some(touch)))
         } else {
             hook.apart(local, kk);
-            out.map(|o| (o, None))
+            with_near(out).map(|o| (o, None))
         }
     }
 }

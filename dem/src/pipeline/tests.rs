@@ -139,3 +139,75 @@ fn a_zero_dt_step_moves_nothing_and_only_refreshes_the_forces() {
         "forces of touching spheres"
     );
 }
+
+/// With `[field.conductors]` the pair loop adds each near pair's conductor force in its own
+/// visit of the pair (`FieldStage::prepare`): the forces equal those of the field stage's own
+/// loop over the near pairs to round-off, for a touching pair and a pair 2 µm apart.
+#[test]
+fn the_pair_loop_adds_the_near_conductor_forces_of_the_field_stage() {
+    use crate::field::NearConductors;
+    let mut w = world();
+    let r = 40e-6;
+    let x1 = w.spheres.x[1];
+    let (x3, r3) = ([x1[0] + 2.0 * r + 2e-6, x1[1], x1[2]], r);
+    let mut b = WorldBuilder::new(w.domain);
+    let p = b.material(Material::new("steel", 7970.0, 193e9, 0.265).softened(193e6));
+    b.default_pair(PairProps {
+        restitution: 0.5,
+        sliding_friction: 0.3,
+        rolling_friction: 0.1,
+        surface_energy: 0.0,
+    });
+    b.gravity([0.0, 0.0, -9.81]);
+    for k in 0..3 {
+        b.sphere(p, w.spheres.x[k], w.spheres.radius[k]);
+    }
+    b.sphere(p, x3, r3);
+    b.wall(Wall::plane("floor", [0.0; 3], [0.0, 0.0, 1.0], p));
+    w = b.build().unwrap();
+    w.enable_charge(charge_model()).unwrap();
+    w.enable_field(FieldSpec {
+        update_every: 1,
+        conductors: Some(NearConductors::new(18.9e-9, 12.0)),
+        ..FieldSpec::default()
+    })
+    .unwrap();
+    w.set_initial_charge(1e-5, true, 3);
+    for _ in 0..3 {
+        w.step().unwrap();
+    }
+    let (mut fused, mut apart, mut point) = (w.clone(), w.clone(), w.clone());
+    fused.compute_forces();
+    apart.scratch.near_in_field = true;
+    apart.compute_forces();
+    point.field.as_mut().unwrap().spec.conductors = None;
+    point.compute_forces();
+    assert_eq!(
+        fused.field.as_ref().unwrap().near_pairs,
+        2,
+        "two near pairs"
+    );
+    assert_eq!(apart.field.as_ref().unwrap().near_pairs, 2);
+    let mut moved = 0;
+    for i in 0..w.spheres.len() {
+        let (a, b, c) = (
+            fused.spheres.force[i],
+            apart.spheres.force[i],
+            point.spheres.force[i],
+        );
+        let size = crate::vec3::norm(a);
+        assert!(
+            crate::vec3::norm(crate::vec3::sub(a, b)) <= 1e-12 * size,
+            "particle {i}: pair loop {a:?} N, field loop {b:?} N"
+        );
+        // the conductor force, far above the round-off of the agreement (beside the contact
+        // force of the touching pair it is a small part of the total)
+        if crate::vec3::norm(crate::vec3::sub(a, c)) > 1e-6 * size {
+            moved += 1;
+        }
+    }
+    assert!(
+        moved >= 3,
+        "the conductor force acts on the near pairs ({moved} moved)"
+    );
+}

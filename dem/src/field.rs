@@ -557,7 +557,9 @@ impl FieldStage {
         // the particles were re-ordered), held with the field in between
         let dipoles = self.spec.conductors.filter(|c| c.induced_dipoles);
         let held = dipoles.is_some_and(|nc| {
-            self.updates % nc.dipole_every != 0 && self.dipole_force.len() == n && self.ids == s.id
+            !self.updates.is_multiple_of(nc.dipole_every)
+                && self.dipole_force.len() == n
+                && self.ids == s.id
         });
         if !held {
             self.dipole_force.clear();

@@ -120,6 +120,7 @@ import glob, os
 for f in sorted(glob.glob(f"{out}/*.refused")):
     engine = {"lammps": "LAMMPS", "liggghts": "LIGGGHTS"}[os.path.basename(f).split(".")[0]]
     why = open(f).read().strip().splitlines()[-1].replace("tribospread: ", "")
+    why = why.replace(os.getcwd() + "/", "")
     print()
     print(f"{engine}: not run; the export refuses the set-up: {why}")
 un = {r: m[r].get("unavailable") for r in runs if m[r].get("unavailable")}

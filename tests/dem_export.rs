@@ -15,6 +15,15 @@ use common::{fails_with, run};
 
 const R: f64 = 50e-6;
 
+/// The plate z = 0 (material "plate") as a scenario wall.
+const PLATE: &str = r#"[[wall]]
+kind = "plane"
+name = "plate"
+material = "plate"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+"#;
+
 /// A scenario of particles read from `atoms` (a LAMMPS data file body: `id type d rho x y z` and
 /// velocities), the ball/plate materials and `extra` (walls, contact keys).
 fn scenario(
@@ -215,14 +224,7 @@ fn a_two_sphere_impact_rebounds_with_the_same_restitution_in_lammps() {
 fn a_cohesive_sphere_rests_on_the_plate_at_the_same_overlap_in_lammps() {
     let dir = common::fresh_scratch("dem-export-rest");
     let atoms = format!("1 1 {} 7970 0 0 {}\n", 2.0 * R, R + 1e-7);
-    let wall = r#"[[wall]]
-kind = "plane"
-name = "plate"
-material = "plate"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"#;
-    let scn = scenario(&dir, &atoms, "1 0 0 0 0 0 0\n", 20000, -9.81, wall);
+    let scn = scenario(&dir, &atoms, "1 0 0 0 0 0 0\n", 20000, -9.81, PLATE);
     let (mine, lammps) = both(&dir, &scn);
     let overlap = |p: &[(u64, [f64; 3], [f64; 3])]| R - p[0].1[2];
     let d_ours = overlap(&mine);
@@ -445,20 +447,13 @@ fn a_tilted_clump_bounces_with_the_same_velocity_and_spin_in_lammps() {
 fn an_oblique_spinning_sphere_leaves_the_plate_with_the_same_velocity_in_lammps() {
     let dir = common::fresh_scratch("dem-export-oblique");
     let atoms = format!("1 1 {} 7970 0 0 {}\n", 2.0 * R, R + 0.5e-6);
-    let wall = r#"[[wall]]
-kind = "plane"
-name = "plate"
-material = "plate"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-"#;
     let scn = scenario(
         &dir,
         &atoms,
         "1 0.05 0.02 -0.2 300 -200 100\n",
         4000,
         -9.81,
-        wall,
+        PLATE,
     );
     let (mine, lammps) = both(&dir, &scn);
     let v = mine[0].2;

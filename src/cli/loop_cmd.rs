@@ -36,10 +36,11 @@ key the file does not write (size distribution, shape, density, friction, cohesi
 powder without cohesion runs without), and the candidates act on the set-up's laws (SJKR k_c \
 where it uses powder.cohesion = \"sjkr\"). Measured observables the set-up cannot produce \
 are listed as not simulated, with the reason. \
-The default simulator is the closed-form surrogate (src/closure/surrogate.rs, seconds); \
-`--simulator spread` runs the DEM spreading simulation (minutes per run); `--simulator emulator` \
-searches on a Gaussian-process emulator trained on `--emulator-base` runs and confirms the \
-chosen effect with fresh base runs. Strengths are in SI: electrostatic_charge q/m in C/kg, \
+The default simulator is the closed-form surrogate (src/closure/surrogate.rs, seconds): a fast \
+demo mode, tuned to the paper's experiment, not the basis of a verdict; `--simulator spread` \
+runs the DEM spreading simulation (minutes per run); `--simulator emulator --emulator-base \
+spread` searches on a Gaussian-process emulator trained on DEM runs and confirms the chosen \
+effect with fresh DEM runs (the mode validated on DEM data in docs/closed-loop.md). Strengths are in SI: electrostatic_charge q/m in C/kg, \
 capillary_bridges RH as a fraction, surface_energy gamma in J/m^2, friction the sliding \
 coefficient, shape the elongated number fraction.")]
 pub struct Args {
@@ -55,8 +56,9 @@ pub struct Args {
     /// Make synthetic measured data with a hidden effect, EFFECT=STRENGTH (SI), or `none` (control).
     #[arg(long)]
     pub synthetic: Option<String>,
-    /// Simulator: `surrogate` (closed-form, seconds), `spread` (the DEM spreading run, minutes per
-    /// run) or `emulator` (a Gaussian-process emulator of `--emulator-base`).
+    /// Simulator: `surrogate` (closed-form, seconds; a fast demo mode), `spread` (the DEM
+    /// spreading run, minutes per run) or `emulator` (a Gaussian-process emulator of
+    /// `--emulator-base`).
     #[arg(long, default_value = "surrogate")]
     pub simulator: String,
     /// Base simulator that trains the emulator (`--simulator emulator`): `spread` or `surrogate`.

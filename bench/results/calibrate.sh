@@ -19,7 +19,7 @@ echo "one parameter: the table says which ones the Hall flow constrains."
 echo
 for p in ${PRESETS:-ga prep}; do
   out="${CAL_DIR:-$ROOT/target/calibrate}/$p"   # run files: a killed run resumes
-  cmd="tribospread calibrate --powder $p --params $PARAMS --runs $RUNS --seeds $SEEDS --bodies $BODIES --orifice $ORIFICE --out $out"
+  cmd="tribospread calibrate --powder $p --params $PARAMS --runs $RUNS --seeds $SEEDS --bodies $BODIES --orifice $ORIFICE --out ${out#"$ROOT"/}"
   echo "### $p"
   echo
   "$BIN" calibrate --powder "$p" --params "$PARAMS" --runs "$RUNS" --seeds "$SEEDS" --bodies "$BODIES" \

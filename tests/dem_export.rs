@@ -130,6 +130,26 @@ fn read_data(p: &Path) -> Vec<(u64, [f64; 3], [f64; 3])> {
     x.into_iter().map(|(id, xi)| (id, xi, v[&id])).collect()
 }
 
+/// Runs the exported deck in `deck` with LAMMPS (`run.sh`, one rank); false, with the reason
+/// printed, when `lmp` is not installed.
+fn run_lammps(deck: &Path) -> bool {
+    if Command::new("lmp").arg("-h").output().is_err() {
+        println!("SKIPPED the LAMMPS run: `lmp` is not on the PATH (Debian package `lammps`)");
+        return false;
+    }
+    let st = Command::new("bash")
+        .arg(deck.join("run.sh"))
+        .output()
+        .expect("run.sh");
+    assert!(
+        st.status.success(),
+        "LAMMPS failed: {}\n{}",
+        String::from_utf8_lossy(&st.stdout),
+        String::from_utf8_lossy(&st.stderr)
+    );
+    true
+}
+
 /// Runs the scenario here and, exported, in LAMMPS; the final particles of each (None for
 /// LAMMPS when `lmp` is missing, with the reason printed).
 fn both(
@@ -174,20 +194,9 @@ fn both(
     for f in ["in.tribospread", "particles.data", "run.sh"] {
         assert!(deck.join(f).is_file(), "{f} written");
     }
-    if Command::new("lmp").arg("-h").output().is_err() {
-        println!("SKIPPED the LAMMPS run: `lmp` is not on the PATH (Debian package `lammps`)");
+    if !run_lammps(&deck) {
         return (mine, None);
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
     (mine, Some(read_data(&deck.join("final.data"))))
 }
 
@@ -396,20 +405,9 @@ fn a_tilted_clump_bounces_with_the_same_velocity_and_spin_in_lammps() {
         .sum::<f64>()
         .sqrt();
     assert!(dw > 100.0, "the spin changes by {dw} rad/s");
-    if Command::new("lmp").arg("-h").output().is_err() {
-        println!("SKIPPED the LAMMPS run: `lmp` is not on the PATH (Debian package `lammps`)");
+    if !run_lammps(&dir) {
         return;
     }
-    let st = Command::new("bash")
-        .arg(dir.join("run.sh"))
-        .output()
-        .expect("run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
     // the last entry of bodies.final: id mol mass x y z vx vy vz wx wy wz
     let text = std::fs::read_to_string(dir.join(dem::export::BODIES_FINAL)).unwrap();
     let last: Vec<f64> = text

@@ -25,6 +25,30 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Runs the exported deck in `deck` with LAMMPS on one rank (`run.sh`); false when `lmp` is
+/// missing and TRIBOSPREAD_NO_LAMMPS=1 says to skip (printed), a failure otherwise.
+fn run_lammps(deck: &Path) -> bool {
+    if Command::new("lmp").arg("-h").output().is_err() {
+        let reason = "`lmp` is not on the PATH (Debian package `lammps`)";
+        if std::env::var("TRIBOSPREAD_NO_LAMMPS").as_deref() == Ok("1") {
+            println!("SKIPPED the LAMMPS run (TRIBOSPREAD_NO_LAMMPS=1): {reason}");
+            return false;
+        }
+        panic!("{reason}; set TRIBOSPREAD_NO_LAMMPS=1 to run without LAMMPS");
+    }
+    let st = Command::new("bash")
+        .arg(deck.join("run.sh"))
+        .output()
+        .expect("bash runs run.sh");
+    assert!(
+        st.status.success(),
+        "LAMMPS failed: {}\n{}",
+        String::from_utf8_lossy(&st.stdout),
+        String::from_utf8_lossy(&st.stderr)
+    );
+    true
+}
+
 /// The summary less what depends on the process, not the run (wall time, the measure command's
 /// own keys).
 fn comparable(mut v: serde_json::Value) -> serde_json::Value {
@@ -195,24 +219,9 @@ fn the_exported_deck_runs_in_lammps_and_measure_reads_its_dumps() {
     assert!(std::fs::read_to_string(deck.join("run.sh"))
         .unwrap()
         .contains("mpirun -np"));
-    if Command::new("lmp").arg("-h").output().is_err() {
-        let reason = "`lmp` is not on the PATH (Debian package `lammps`)";
-        if std::env::var("TRIBOSPREAD_NO_LAMMPS").as_deref() == Ok("1") {
-            println!("SKIPPED the LAMMPS run (TRIBOSPREAD_NO_LAMMPS=1): {reason}");
-            return;
-        }
-        panic!("{reason}; set TRIBOSPREAD_NO_LAMMPS=1 to run without LAMMPS");
+    if !run_lammps(&deck) {
+        return;
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("bash runs run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
     let m = json(&["measure", s(&deck), "--scenario", s(&tiny()), "--json"]);
     assert_eq!(m["unavailable"], serde_json::json!([]));
     let mb = &m["mass_balance"];
@@ -431,24 +440,9 @@ fn clumps_export_as_rigid_bodies_and_measure_counts_bodies_as_the_run() {
         .parse()
         .unwrap();
     assert!(n_clumps > 0 && n_clumps <= 150, "{n_clumps} clumps");
-    if Command::new("lmp").arg("-h").output().is_err() {
-        let reason = "`lmp` is not on the PATH (Debian package `lammps`)";
-        if std::env::var("TRIBOSPREAD_NO_LAMMPS").as_deref() == Ok("1") {
-            println!("SKIPPED the LAMMPS run (TRIBOSPREAD_NO_LAMMPS=1): {reason}");
-            return;
-        }
-        panic!("{reason}; set TRIBOSPREAD_NO_LAMMPS=1 to run without LAMMPS");
+    if !run_lammps(&deck) {
+        return;
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("bash runs run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
     let m = json(&[
         "measure",
         s(&deck),

@@ -163,7 +163,23 @@ pub struct Particles {
     pub mol: Option<Vec<u64>>,
 }
 
+/// The distinct clump ids (`mol` > 0) of a snapshot, ascending.
+fn clump_ids(mol: &[u64]) -> Vec<u64> {
+    let mut clumps: Vec<u64> = mol.iter().copied().filter(|&m| m > 0).collect();
+    clumps.sort_unstable();
+    clumps.dedup();
+    clumps
+}
+
 impl Particles {
+    /// The number of bodies: every sphere, or with `mol` the plain spheres and the clumps.
+    pub fn bodies(&self) -> usize {
+        match &self.mol {
+            Some(mol) => mol.iter().filter(|&&m| m == 0).count() + clump_ids(mol).len(),
+            None => self.x.len(),
+        }
+    }
+
     /// The measurement frame of this snapshot with `contacts`, at time `time` (s). The bodies
     /// are numbered as a run numbers them: the plain spheres in the file's order, then the
     /// clumps in the order of their `mol`.
@@ -171,9 +187,7 @@ impl Particles {
         let n = self.x.len();
         let (body, n_plain, n_bodies) = match &self.mol {
             Some(mol) if mol.iter().any(|&m| m > 0) => {
-                let mut clumps: Vec<u64> = mol.iter().copied().filter(|&m| m > 0).collect();
-                clumps.sort_unstable();
-                clumps.dedup();
+                let clumps = clump_ids(mol);
                 let n_plain = mol.iter().filter(|&&m| m == 0).count();
                 let mut next = 0usize;
                 let body = mol

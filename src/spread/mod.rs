@@ -350,27 +350,19 @@ pub fn measure_dumps(spec: &SpreadSpec, dir: &Path) -> Result<(SpreadResult, Vec
     let pile = run::insertion(&spec)?;
     let mut st = run::set_up(&spec, pile, &RunOptions::default())?;
     let bodies = st.world.body_count();
-    match &d.settled.mol {
-        None if bodies != st.world.spheres.len() => {
-            return Err(format!(
-                "{}: key 'powder.shape' = \"{}\" builds multi-sphere clumps, but the dumps do not give each sphere's clump (column `mol`)",
-                dir.join(dumps::SETTLED).display(),
-                spec.powder.shape
-            ));
-        }
-        Some(mol) => {
-            let mut clumps: Vec<u64> = mol.iter().copied().filter(|&m| m > 0).collect();
-            clumps.sort_unstable();
-            clumps.dedup();
-            let b = mol.iter().filter(|&&m| m == 0).count() + clumps.len();
-            if b != bodies {
-                return Err(format!(
-                    "{}: {b} bodies, but the scenario inserts {bodies} (dumps of another scenario or seed?)",
-                    dir.join(dumps::SETTLED).display()
-                ));
-            }
-        }
-        None => {}
+    if d.settled.mol.is_none() && bodies != st.world.spheres.len() {
+        return Err(format!(
+            "{}: key 'powder.shape' = \"{}\" builds multi-sphere clumps, but the dumps do not give each sphere's clump (column `mol`)",
+            dir.join(dumps::SETTLED).display(),
+            spec.powder.shape
+        ));
+    }
+    let b = d.settled.bodies();
+    if d.settled.mol.is_some() && b != bodies {
+        return Err(format!(
+            "{}: {b} bodies, but the scenario inserts {bodies} (dumps of another scenario or seed?)",
+            dir.join(dumps::SETTLED).display()
+        ));
     }
     let s0 = st.layout.settle_steps;
     if d.settled.step != s0 {

@@ -26,8 +26,8 @@ const MAGIC: &[u8; 8] = b"TRIBODEM";
 /// capillary term holds its per-material-pair bridges (and the cohesion pairs their pull-off
 /// factor in the limits); 15 since the charge stage holds a third warm-start correction (the
 /// conductor model's quadratic extrapolation); 16 since the field stage's conductors hold the
-/// refresh interval of the induced dipoles.
-const VERSION: u32 = 16;
+/// refresh interval of the induced dipoles; 17 since the world holds its local damping.
+const VERSION: u32 = 17;
 
 /// Encodes a world into bytes.
 pub fn to_bytes(world: &World) -> Result<Vec<u8>, String> {
@@ -48,7 +48,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<World, String> {
     if v != VERSION {
         return Err(if v < VERSION {
             format!(
-                "checkpoint format version {v} is older than the version {VERSION} this binary reads (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state, version 5 the choice of relaxation solver, version 6 the slimmer per-contact charge state, version 7 the electrical condition of each wall, version 8 the start time of a blade's motion, version 9 the conductor charge model, wall potentials and the charge of floating walls, version 10 the SJKR term, the per-pair cohesion limit and the rolling stiffness convention, version 11 the induced dipoles of metal cores in the field stage, version 12 the cohesion scaling of a softened modulus, version 13 the exact contact mass of clump members, version 14 the capillary bridges per material pair and the pull-off factor of the friction limits, version 15 the third warm-start correction of the charge relaxation, version 16 the refresh interval of the induced dipoles); rerun the scenario from the start"
+                "checkpoint format version {v} is older than the version {VERSION} this binary reads (version 2 added the charge and field stages, version 3 the liquid bridge of each contact, version 4 the charge relaxation's solver state, version 5 the choice of relaxation solver, version 6 the slimmer per-contact charge state, version 7 the electrical condition of each wall, version 8 the start time of a blade's motion, version 9 the conductor charge model, wall potentials and the charge of floating walls, version 10 the SJKR term, the per-pair cohesion limit and the rolling stiffness convention, version 11 the induced dipoles of metal cores in the field stage, version 12 the cohesion scaling of a softened modulus, version 13 the exact contact mass of clump members, version 14 the capillary bridges per material pair and the pull-off factor of the friction limits, version 15 the third warm-start correction of the charge relaxation, version 16 the refresh interval of the induced dipoles, version 17 the local damping); rerun the scenario from the start"
             )
         } else {
             format!(

@@ -570,12 +570,15 @@ fn bounds(world: &World) -> ([f64; 3], [f64; 3]) {
 }
 
 /// The features of the particles and contact laws a LAMMPS granular deck cannot express (charges
-/// and fields, clumps with the exact contact mass, extra pair terms, EPSD rolling, cohesion limits other than "raise"), as
+/// and fields, local damping, clumps with the exact contact mass, extra pair terms, EPSD rolling, cohesion limits other than "raise"), as
 /// one error naming the first; the walls are the caller's.
 pub fn refuse_unmapped_contacts(world: &World) -> Result<(), String> {
     let no = |what: &str| Err(format!("cannot export to LAMMPS: {what}"));
     if world.charge.is_some() || world.field.is_some() {
         return no("charges and the electrostatic field stage have no LAMMPS granular equivalent");
+    }
+    if world.local_damping > 0.0 {
+        return no("local damping (local_damping > 0) is not a LAMMPS integrator option");
     }
     if !world.clumps.is_empty()
         && world.model.clump_mass != crate::rigid::contact_mass::ClumpMass::Body

@@ -110,6 +110,9 @@ pub fn refuse_unmapped_contacts(world: &World) -> Result<(), String> {
             "charges and the electrostatic field stage have no LIGGGHTS granular equivalent",
         );
     }
+    if world.local_damping > 0.0 {
+        return no("local damping (local_damping > 0) is not a LIGGGHTS integrator option");
+    }
     if !world.clumps.is_empty() {
         return no("multi-sphere clumps (the deck writes spheres only)");
     }

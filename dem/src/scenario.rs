@@ -712,6 +712,10 @@ pub struct ScenarioFile {
     /// Gravity, m/s² (default [0, 0, −9.81]).
     #[serde(default)]
     pub gravity: Option<Vec3>,
+    /// Local (non-viscous, Cundall) damping coefficient of the kicks, 0 ≤ d < 1 (default 0;
+    /// YADE's `NewtonIntegrator.damping`).
+    #[serde(default)]
+    pub local_damping: Option<f64>,
     /// Random seed (lattice jitter).
     #[serde(default)]
     pub seed: Option<u64>,
@@ -1150,6 +1154,9 @@ pub fn build(spec: &ScenarioFile, base: &Path) -> Result<Scenario, String> {
     contact.validate()?;
     builder.model(contact);
     builder.dt(spec.dt).skin(spec.skin);
+    if let Some(d) = spec.local_damping {
+        builder.local_damping(d);
+    }
     if let Some(g) = spec.gravity {
         builder.gravity(g);
     }

@@ -77,6 +77,7 @@ impl Scale {
                 pile_particles: Some(1500),
                 sim_youngs_modulus_pa: Some(5e6),
                 cohesion_scaling: None,
+                local_damping: None,
                 min_diameter_m: Some(40e-6),
                 settle_time_s: Some(0.02),
                 sample_interval_s: Some(2e-4),
@@ -90,6 +91,7 @@ impl Scale {
                 pile_particles: Some(6000),
                 sim_youngs_modulus_pa: Some(5e6),
                 cohesion_scaling: None,
+                local_damping: None,
                 min_diameter_m: Some(30e-6),
                 settle_time_s: Some(0.04),
                 sample_interval_s: Some(1e-4),
@@ -103,6 +105,7 @@ impl Scale {
                 pile_particles: Some(120_000),
                 sim_youngs_modulus_pa: Some(50e6),
                 cohesion_scaling: None,
+                local_damping: None,
                 min_diameter_m: Some(25e-6),
                 settle_time_s: Some(0.06),
                 sample_interval_s: Some(5e-5),
@@ -715,6 +718,11 @@ pub struct DomainSpec {
     /// every two-body capture and rebound speed; no change at the physical modulus) or `"off"`
     /// (the physical γ at the softened modulus: bonds far stronger than the real ones).
     pub cohesion_scaling: Option<dem::contact::dmt::CohesionScaling>,
+    /// Local (non-viscous, Cundall) damping coefficient of the integrator, 0 ≤ d < 1 (default
+    /// 0): each component of a body's velocity change is scaled by 1 − d·sgn(Δv·(v + Δv)),
+    /// gravity included — YADE's `NewtonIntegrator.damping`, the "numerical damping coefficient"
+    /// of the paper's Table 2 (GA 0.02, PREP 0.03).
+    pub local_damping: Option<f64>,
     /// Smallest diameter sampled (m); the size distribution is truncated below.
     pub min_diameter_m: Option<f64>,
     /// Settling time before the blade moves (s).
@@ -1104,6 +1112,7 @@ impl SpreadSpec {
                 .cohesion_scaling
                 .or(g.cohesion_scaling)
                 .unwrap_or_default(),
+            local_damping: pick(d.local_damping, g.local_damping),
             min_diameter_m: pick(d.min_diameter_m, g.min_diameter_m),
             settle_time_s,
             sample_interval_s: pick(d.sample_interval_s, g.sample_interval_s),
@@ -1463,6 +1472,12 @@ impl SpreadSpec {
         }
         pos("domain.min_diameter_m", g.min_diameter_m)?;
         nonneg("domain.settle_time_s", g.settle_time_s)?;
+        if !(g.local_damping >= 0.0 && g.local_damping < 1.0) {
+            return Err(format!(
+                "key 'domain.local_damping' must be in [0, 1), got {}",
+                g.local_damping
+            ));
+        }
         pos("domain.sample_interval_s", g.sample_interval_s)?;
         let m = &self.measure;
         for (k, v) in [
@@ -1537,6 +1552,8 @@ pub struct ResolvedDomain {
     pub sim_youngs_modulus_pa: f64,
     /// How γ follows the softened modulus.
     pub cohesion_scaling: dem::contact::dmt::CohesionScaling,
+    /// Local (Cundall) damping coefficient of the integrator (0: none).
+    pub local_damping: f64,
     /// Smallest diameter (m).
     pub min_diameter_m: f64,
     /// Settling time (s).
@@ -1791,6 +1808,29 @@ mod tests {
         let text = toml::to_string(&spec).unwrap();
         let back = SpreadSpec::from_toml(&text, "round trip").unwrap();
         assert_eq!(back, spec);
+    }
+
+    #[test]
+    fn local_damping_is_off_by_default_a_domain_key_and_range_checked() {
+        let s = SpreadSpec::preset("prep").unwrap();
+        assert_eq!(s.geometry().local_damping, 0.0);
+        let s = SpreadSpec::from_toml(
+            "preset = \"prep\"\n[domain]\nlocal_damping = 0.03\n",
+            "s.toml",
+        )
+        .unwrap();
+        assert_eq!(s.geometry().local_damping, 0.03);
+        s.validate().unwrap();
+        let e = SpreadSpec::from_toml(
+            "preset = \"prep\"\n[domain]\nlocal_damping = 1.5\n",
+            "s.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("s.toml") && e.contains("domain.local_damping"),
+            "{e}"
+        );
     }
 
     #[test]

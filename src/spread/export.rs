@@ -28,8 +28,8 @@
 //!   (`mol`), so that `measure` counts bodies as the run does;
 //! - `run.sh` running it on N MPI ranks.
 //!
-//! What LAMMPS' granular package cannot express is refused naming the scenario key and the
-//! reason ([`refuse`]), never dropped.
+//! What LAMMPS' granular package cannot express (local damping among it) is refused naming the
+//! scenario key and the reason ([`refuse`]), never dropped.
 
 use std::fmt::Write as _;
 
@@ -73,6 +73,12 @@ pub(super) fn refuse_common(spec: &SpreadSpec, engine: &str) -> Result<(), Strin
         return no(
             "capillary.relative_humidity",
             &format!("capillary bridges are not a {engine} granular law (set it to 0 to export)"),
+        );
+    }
+    if spec.geometry().local_damping > 0.0 {
+        return no(
+            "domain.local_damping",
+            &format!("local (Cundall) damping is not a {engine} integrator option (set it to 0 to export)"),
         );
     }
     let p = &spec.powder;

@@ -150,6 +150,7 @@ pub fn summary(r: &SpreadResult) -> Value {
             "youngs_modulus_physical_Pa": s.powder.youngs_modulus_pa,
             "youngs_modulus_simulated_Pa": g.sim_youngs_modulus_pa,
             "dt_s": r.dt_s,
+            "local_damping": g.local_damping,
             "settle_s": r.settle_s,
             "spread_s": r.spread_s,
             "relax_s": r.relax_s,

@@ -335,6 +335,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
     };
 
     let mut b = WorldBuilder::new(domain.clone());
+    b.local_damping(g.local_damping);
     let particle = b.material(
         Material::new("powder", p.density_kg_m3, p.youngs_modulus_pa, p.poisson)
             .softened(g.sim_youngs_modulus_pa),
@@ -993,6 +994,11 @@ impl RunState {
                 p.youngs_modulus_pa / e_sim
             ),
             format!("time step {:.3e} s (0.2 x the Rayleigh time of the smallest particle at the softened modulus)", self.layout.dt),
+            if g.local_damping > 0.0 {
+                format!("local (Cundall) damping {} on every body's kicks, gravity included ([domain] local_damping; YADE's NewtonIntegrator damping, the paper's Table 2 'numerical damping coefficient')", g.local_damping)
+            } else {
+                "no local (Cundall) damping ([domain] local_damping = 0; the paper's Table 2 lists a 'numerical damping coefficient' of 0.02 (GA) and 0.03 (PREP), YADE's NewtonIntegrator damping)".to_string()
+            },
             format!(
                 "consequences: contacts last {:.1}x longer and overlap {:.1}x more at the same force than with the physical modulus; \
                  impact-driven behaviour (free fall into the gap, force arches) is damped differently",

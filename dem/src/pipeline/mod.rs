@@ -173,10 +173,10 @@ impl World {
         let half = 0.5 * dt;
         let par = parallel();
         self.scratch.enter(Stage::Integrate);
-        integrate::kick_drift(&mut self.spheres, dt, par);
+        integrate::kick_drift(&mut self.spheres, dt, self.local_damping, par);
         if !self.clumps.is_empty() {
             // clumps: kick with the members' wrench, drift, move the members rigidly
-            self.clumps.kick_drift(half, Some(dt));
+            self.clumps.kick_drift(half, self.local_damping, Some(dt));
             self.clumps.place(&mut self.spheres, &self.domain, true);
         }
         self.time += dt;
@@ -216,10 +216,10 @@ impl World {
         }
         let t2 = std::time::Instant::now();
         self.scratch.enter(Stage::Integrate);
-        let bad = integrate::kick(&mut self.spheres, half, par);
+        let bad = integrate::kick(&mut self.spheres, half, self.local_damping, par);
         let bad = bad
             || (!self.clumps.is_empty() && {
-                self.clumps.kick_drift(half, None);
+                self.clumps.kick_drift(half, self.local_damping, None);
                 self.clumps.place(&mut self.spheres, &self.domain, false);
                 self.clumps.first_non_finite().is_some()
             });

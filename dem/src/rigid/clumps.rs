@@ -321,13 +321,18 @@ impl Clumps {
         });
     }
 
-    /// Half kick of every clump with its wrench over `h`; with `drift`, then drifts by `dt`.
-    pub fn kick_drift(&mut self, h: f64, drift: Option<f64>) {
+    /// Half kick of every clump with its wrench over `h` and local damping `damping` (0: none;
+    /// see [`super::body::Body::kick_damped`]); with `drift`, then drifts by `dt`.
+    pub fn kick_drift(&mut self, h: f64, damping: f64, drift: Option<f64>) {
         let (force, torque) = (&self.force, &self.torque);
         let mut unit = vec![(); self.state.len()];
         chunked(&mut self.state, &mut unit, |first, st, _| {
             for (j, b) in st.iter_mut().enumerate() {
-                b.kick(force[first + j], torque[first + j], h);
+                if damping > 0.0 {
+                    b.kick_damped(force[first + j], torque[first + j], h, damping);
+                } else {
+                    b.kick(force[first + j], torque[first + j], h);
+                }
                 if let Some(dt) = drift {
                     b.drift(dt);
                 }
@@ -521,9 +526,9 @@ mod tests {
                 }
                 c.place(&mut s, &domain, true);
                 c.wrench(&s, [0.0, 0.0, -9.81]);
-                c.kick_drift(1e-3, Some(2e-3));
+                c.kick_drift(1e-3, 0.0, Some(2e-3));
                 c.place(&mut s, &domain, true);
-                c.kick_drift(1e-3, None);
+                c.kick_drift(1e-3, 0.0, None);
                 c.place(&mut s, &domain, false);
                 (s.x, s.v, s.omega, c.state, c.force, c.torque)
             })

@@ -36,6 +36,7 @@ pub struct WorldBuilder {
     model: ContactModel,
     walls: Vec<Wall>,
     gravity: Vec3,
+    local_damping: f64,
     dt: Option<f64>,
     skin: Option<f64>,
     max_overlap_fraction: f64,
@@ -55,6 +56,7 @@ impl WorldBuilder {
             model: ContactModel::default(),
             walls: Vec::new(),
             gravity: [0.0, 0.0, -9.81],
+            local_damping: 0.0,
             dt: None,
             skin: None,
             max_overlap_fraction: 0.2,
@@ -259,6 +261,14 @@ impl WorldBuilder {
         self
     }
 
+    /// Sets the local (non-viscous, Cundall) damping coefficient of the kicks, 0 ≤ d < 1
+    /// (default 0): each component of a velocity change is scaled by 1 − d·sgn(Δv·(v + Δv)),
+    /// gravity included (YADE's `NewtonIntegrator.damping`; see the integrate stage).
+    pub fn local_damping(&mut self, d: f64) -> &mut Self {
+        self.local_damping = d;
+        self
+    }
+
     /// Sets gravity, m/s².
     pub fn gravity(&mut self, g: Vec3) -> &mut Self {
         self.gravity = g;
@@ -451,6 +461,12 @@ impl WorldBuilder {
         if !(skin.is_finite() && skin > 0.0) {
             return Err(format!("skin must be > 0 m, got {skin}"));
         }
+        if !(self.local_damping >= 0.0 && self.local_damping < 1.0) {
+            return Err(format!(
+                "local_damping must be in [0, 1), got {}",
+                self.local_damping
+            ));
+        }
         let n = s.len();
         let nw = self.walls.len();
         let mut world = World {
@@ -461,6 +477,7 @@ impl WorldBuilder {
             model: self.model,
             walls: self.walls,
             gravity: self.gravity,
+            local_damping: self.local_damping,
             dt,
             skin,
             time: 0.0,

@@ -108,6 +108,9 @@ pub struct World {
     pub walls: Vec<Wall>,
     /// Gravity, m/s².
     pub gravity: Vec3,
+    /// Local (non-viscous, Cundall) damping coefficient of the kicks, 0 ≤ d < 1 (0: none; YADE's
+    /// `NewtonIntegrator.damping`, gravity damped as there by default).
+    pub local_damping: f64,
     /// Time step, s.
     pub dt: f64,
     /// Verlet skin, m.

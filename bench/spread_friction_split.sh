@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Which half of GA's friction pair costs the packing: PREP, PREP with GA's sliding friction only
+# (μ_s 0.43), PREP with GA's rolling friction only (μ_r 0.36) and P-friction (both), each
+# `tribospread spread --scenario V.toml --seed S --json` at one scale, one thread per run, and a
+# Markdown table per run plus the mean ± sample sd per variant and its difference from PREP.
+#
+# usage: bench/spread_friction_split.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
+#                                         OUT=folder for the summaries; a valid summary already
+#                                         in OUT is reused, so a stopped study goes on)
+# Cost, one core: 4 variants × seeds runs of 2–6 min each at the quick scale.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -p tribospread >&2 || exit 2
+  BIN=target/release/tribospread
+fi
+SCALE=${SCALE:-quick}
+SEEDS=${SEEDS:-"1 2"}
+OUT=${OUT:-$(mktemp -d)}
+mkdir -p "$OUT"
+# variant: name, then the [powder] lines it sets over the PREP preset
+variants=("prep|" "sliding|sliding_friction = 0.43" "rolling|rolling_friction = 0.36"
+  "both|sliding_friction = 0.43
+rolling_friction = 0.36")
+failed=0
+for v in "${variants[@]}"; do
+  name=${v%%|*}
+  {
+    echo "preset = \"prep\""
+    echo "scale = \"$SCALE\""
+    echo "[powder]"
+    echo "${v#*|}"
+  } >"$OUT/$name.toml"
+  for s in $SEEDS; do
+    base="$OUT/$name-s$s"
+    [ -s "$base.json" ] && jq -e '.packing_density_pct' "$base.json" >/dev/null 2>&1 && continue
+    RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$OUT/$name.toml" --seed "$s" --json \
+      >"$base.json" 2>"$base.err" || { failed=1; echo "$name seed $s: $(tail -n 1 "$base.err")" >&2; }
+  done
+done
+echo "| variant | μ_s | μ_r | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for v in "${variants[@]}"; do
+  name=${v%%|*}
+  for s in $SEEDS; do
+    f="$OUT/$name-s$s.json"
+    if [ -s "$f" ] && jq -e '.packing_density_pct' "$f" >/dev/null 2>&1; then
+      jq -r --arg v "$name" --arg s "$s" '
+        def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
+        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
+    else
+      echo "| $name | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
+    fi
+  done
+done
+echo
+echo "| variant | seeds | packing (%) mean ± sd | change from PREP (points) ± standard error | Sa (µm) | avalanche (°) |"
+echo "|---|---|---|---|---|---|"
+python3 - "$OUT" $SEEDS <<'PY'
+import json, math, os, sys
+out, seeds = sys.argv[1], sys.argv[2:]
+def runs(name):
+    r = []
+    for s in seeds:
+        p = os.path.join(out, f"{name}-s{s}.json")
+        try:
+            j = json.load(open(p))
+            if j.get("packing_density_pct") is not None:
+                r.append(j)
+        except (OSError, ValueError):
+            pass
+    return r
+def ms(v):
+    n = len(v)
+    if n == 0:
+        return None, None, 0
+    m = sum(v) / n
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
+    return m, sd, n
+base = [j["packing_density_pct"] for j in runs("prep")]
+mb, sb, nb = ms(base)
+for name in ["prep", "sliding", "rolling", "both"]:
+    r = runs(name)
+    pk = [j["packing_density_pct"] for j in r]
+    m, sd, n = ms(pk)
+    if n == 0:
+        print(f"| {name} | 0 | failed | | | |")
+        continue
+    sa = ms([j["sa_um"] for j in r if j.get("sa_um") is not None])[0]
+    av = ms([j["avalanche_angle_deg"] for j in r if j.get("avalanche_angle_deg") is not None])[0]
+    if name == "prep" or nb == 0:
+        d = "–"
+    else:
+        se = math.sqrt((sd if n > 1 else 0) ** 2 / n + (sb if nb > 1 else 0) ** 2 / nb)
+        d = f"{m - mb:+.1f} ± {se:.1f}"
+    sdt = f" ± {sd:.1f}" if n > 1 else ""
+    fmt = lambda x: "–" if x is None else f"{x:.1f}"
+    print(f"| {name} | {n} | {m:.1f}{sdt} | {d} | {fmt(sa)} | {fmt(av)} |")
+PY
+exit $failed

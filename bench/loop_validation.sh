@@ -19,7 +19,7 @@ if [ -z "${BIN:-}" ]; then
   cargo build --release -p tribospread >&2 || exit 2
   BIN=target/release/tribospread
 fi
-CASES=${CASES:-"none surface_energy=0.008 capillary_bridges=0.4 friction=0.6 electrostatic_charge=1e-5"}
+CASES=${CASES:-"none surface_energy=0.008 capillary_bridges=0.4 friction=0.6 electrostatic_charge=1e-5 electrostatic_charge=1.8e-5"}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
 cat >"$OUT/setup.toml" <<'TOML'

@@ -2,7 +2,7 @@
 # The closed loop validated on DEM data without the inverse crime (bench/loop_validation.sh): one
 # small spreading set-up, one hidden effect at a time, one shared DEM-trained emulator.
 source "$(dirname "$0")/_lib.bash"
-CASES=${CASES:-"none surface_energy=0.008 capillary_bridges=0.4 friction=0.6 electrostatic_charge=1e-5"}
+CASES=${CASES:-"none surface_energy=0.008 capillary_bridges=0.4 friction=0.6 electrostatic_charge=1e-5 electrostatic_charge=1.8e-5"}
 echo "## Closed loop validated on DEM data (no inverse crime)"
 echo
 echo "\`CASES=\"$CASES\" bash bench/loop_validation.sh\`, one thread per DEM run. The set-up"

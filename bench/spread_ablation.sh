@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Which half of GA's friction pair costs the packing: PREP, PREP with GA's sliding friction only
-# (μ_s 0.43), PREP with GA's rolling friction only (μ_r 0.36) and P-friction (both), each
+# Which of the paper's settings moves PREP's packing in this engine: PREP, PREP with GA's sliding
+# friction only (μ_s 0.43), with GA's rolling friction only (μ_r 0.36), with both (P-friction),
+# and with the local (Cundall) damping of the paper's solver (Table 2's "numerical damping
+# coefficient", 0.03 for PREP; `[domain] local_damping`), each
 # `tribospread spread --scenario V.toml --seed S --json` at one scale, one thread per run, and a
 # Markdown table per run plus the mean ± sample sd per variant and its difference from PREP.
 #
-# usage: bench/spread_friction_split.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
-#                                         OUT=folder for the summaries; a valid summary already
-#                                         in OUT is reused, so a stopped study goes on)
-# Cost, one core: 4 variants × seeds runs of 2–6 min each at the quick scale.
+# usage: bench/spread_ablation.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
+#                                   OUT=folder for the summaries; a valid summary already in OUT
+#                                   is reused, so a stopped study goes on)
+# Cost, one core: 5 variants × seeds runs of 2–6 min each at the quick scale.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -18,17 +20,19 @@ SCALE=${SCALE:-quick}
 SEEDS=${SEEDS:-"1 2"}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
-# variant: name, then the [powder] lines it sets over the PREP preset
-variants=("prep|" "sliding|sliding_friction = 0.43" "rolling|rolling_friction = 0.36"
-  "both|sliding_friction = 0.43
-rolling_friction = 0.36")
+# variant: name, then the TOML it sets over the PREP preset
+variants=("prep|" "sliding|[powder]
+sliding_friction = 0.43" "rolling|[powder]
+rolling_friction = 0.36" "both|[powder]
+sliding_friction = 0.43
+rolling_friction = 0.36" "damping|[domain]
+local_damping = 0.03")
 failed=0
 for v in "${variants[@]}"; do
   name=${v%%|*}
   {
     echo "preset = \"prep\""
     echo "scale = \"$SCALE\""
-    echo "[powder]"
     echo "${v#*|}"
   } >"$OUT/$name.toml"
   for s in $SEEDS; do
@@ -38,8 +42,8 @@ for v in "${variants[@]}"; do
       >"$base.json" 2>"$base.err" || { failed=1; echo "$name seed $s: $(tail -n 1 "$base.err")" >&2; }
   done
 done
-echo "| variant | μ_s | μ_r | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| variant | μ_s | μ_r | local damping | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 for v in "${variants[@]}"; do
   name=${v%%|*}
   for s in $SEEDS; do
@@ -47,9 +51,9 @@ for v in "${variants[@]}"; do
     if [ -s "$f" ] && jq -e '.packing_density_pct' "$f" >/dev/null 2>&1; then
       jq -r --arg v "$name" --arg s "$s" '
         def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
+        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
     else
-      echo "| $name | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
+      echo "| $name | | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
     fi
   done
 done
@@ -79,7 +83,7 @@ def ms(v):
     return m, sd, n
 base = [j["packing_density_pct"] for j in runs("prep")]
 mb, sb, nb = ms(base)
-for name in ["prep", "sliding", "rolling", "both"]:
+for name in ["prep", "sliding", "rolling", "both", "damping"]:
     r = runs(name)
     pk = [j["packing_density_pct"] for j in r]
     m, sd, n = ms(pk)

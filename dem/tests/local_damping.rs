@@ -66,8 +66,8 @@ fn a_falling_sphere_accelerates_at_g_times_one_minus_d() {
     }
 }
 
-/// The kinetic energy at each pass through equilibrium of a body released on a plate with a
-/// downward speed `v0`, over `passes` passes (linear-in-time maxima between velocity reversals).
+/// The peak of `energy` (kinetic energy, or a quantity proportional to it) between successive
+/// reversals of the body's vertical velocity, over `passes` half periods.
 fn peak_energies(mut w: World, passes: usize, energy: impl Fn(&World) -> f64) -> Vec<f64> {
     let mut peaks = Vec::new();
     let mut best = 0.0_f64;
@@ -95,99 +95,91 @@ fn peak_energies(mut w: World, passes: usize, energy: impl Fn(&World) -> f64) ->
     peaks
 }
 
-#[test]
-fn an_oscillation_on_a_plate_loses_the_closed_form_fraction_each_half_period() {
-    let g = 9.81;
+/// A sphere's vertical oscillation on a plate under gravity, far below lift-off: its mass, the
+/// static overlap, the small-swing angular frequency and a release speed of a tenth of the
+/// static overlap per radian.
+struct Oscillator {
+    delta: f64,
+    omega: f64,
+    v0: f64,
+}
+
+fn oscillator() -> Oscillator {
     let mass = RHO * 4.0 / 3.0 * PI * R.powi(3);
     let e_star = 193e6 / (2.0 * (1.0 - 0.265 * 0.265));
-    let delta = (3.0 * mass * g / (4.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
-    // a swing far below lift-off: the contact stays closed
-    let k = 2.0 * e_star * (R * delta).sqrt();
-    let omega = (k / mass).sqrt();
-    let v0 = 0.1 * delta * omega;
-    for d in [0.05, 0.2] {
-        let mut b = WorldBuilder::new(open_box());
-        let m = b.material(steel());
-        b.default_pair(elastic())
-            .model(frictionless())
-            .gravity([0.0, 0.0, -g])
-            .local_damping(d)
-            .dt(Some(2.0 * PI / omega / 400.0));
-        b.sphere_with(m, [0.0, 0.0, R - delta], [0.0, 0.0, -v0], [0.0; 3], R);
-        b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], m));
-        let w = b.build().unwrap();
-        let peaks = peak_energies(w, 6, |w| {
-            let v = w.spheres.v[0];
-            0.5 * mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-        });
-        assert_eq!(peaks.len(), 6, "d = {d}: the sphere did not oscillate");
-        let expected = (1.0 - d) / (1.0 + d);
-        for p in peaks.windows(2).skip(1) {
-            let ratio = p[1] / p[0];
-            assert!(
-                (ratio - expected).abs() <= 0.01 * expected,
-                "d = {d}: peak kinetic energy ratio {ratio} per half period against (1 − d)/(1 + d) = {expected}"
-            );
-        }
+    let delta = (3.0 * mass * 9.81 / (4.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
+    let omega = (2.0 * e_star * (R * delta).sqrt() / mass).sqrt();
+    Oscillator {
+        delta,
+        omega,
+        v0: 0.1 * delta * omega,
     }
 }
 
-#[test]
-fn a_clump_on_a_plate_is_damped_like_a_sphere() {
-    let g = 9.81;
-    let d = 0.1;
-    // two members side by side: the body's vertical oscillation is a sphere's with twice the mass
-    // on two contacts
-    let mass = RHO * 4.0 / 3.0 * PI * R.powi(3);
-    let e_star = 193e6 / (2.0 * (1.0 - 0.265 * 0.265));
-    let delta = (3.0 * mass * g / (4.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
-    let k = 2.0 * e_star * (R * delta).sqrt();
-    let omega = (k / mass).sqrt();
-    let v0 = 0.1 * delta * omega;
+/// A builder with damping `d`, an elastic frictionless plate and a time step of 1/400 period.
+fn on_a_plate(o: &Oscillator, d: f64) -> (WorldBuilder, u16) {
     let mut b = WorldBuilder::new(open_box());
     let m = b.material(steel());
     b.default_pair(elastic())
         .model(frictionless())
-        .gravity([0.0, 0.0, -g])
+        .gravity([0.0, 0.0, -9.81])
         .local_damping(d)
-        .dt(Some(2.0 * PI / omega / 400.0));
-    let pair = ClumpTemplate::new(
-        &[
-            Sphere {
-                centre: [-R, 0.0, 0.0],
-                radius: R,
-            },
-            Sphere {
-                centre: [R, 0.0, 0.0],
-                radius: R,
-            },
-        ],
-        RHO,
-    )
-    .unwrap();
-    b.clump_with(
-        m,
-        [0.0, 0.0, R - delta],
-        Quat::IDENTITY,
-        [0.0, 0.0, -v0],
-        [0.0; 3],
-        &pair,
-    );
+        .dt(Some(2.0 * PI / o.omega / 400.0));
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], m));
-    let w = b.build().unwrap();
-    let peaks = peak_energies(w, 6, |w| {
-        let v = w.clumps.state[0].velocity;
-        v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-    });
-    assert_eq!(peaks.len(), 6, "the clump did not oscillate");
+    (b, m)
+}
+
+/// Asserts that successive peaks (after the first) fall by (1 − d)/(1 + d) within 1 %.
+fn assert_closed_form_loss(what: &str, peaks: &[f64], d: f64) {
+    assert_eq!(peaks.len(), 6, "{what}: no oscillation");
     let expected = (1.0 - d) / (1.0 + d);
     for p in peaks.windows(2).skip(1) {
         let ratio = p[1] / p[0];
         assert!(
             (ratio - expected).abs() <= 0.01 * expected,
-            "clump: peak kinetic energy ratio {ratio} per half period against {expected}"
+            "{what}: peak kinetic energy ratio {ratio} per half period against (1 − d)/(1 + d) = {expected}"
         );
     }
+}
+
+#[test]
+fn an_oscillation_on_a_plate_loses_the_closed_form_fraction_each_half_period() {
+    let o = oscillator();
+    for d in [0.05, 0.2] {
+        let (mut b, m) = on_a_plate(&o, d);
+        b.sphere_with(m, [0.0, 0.0, R - o.delta], [0.0, 0.0, -o.v0], [0.0; 3], R);
+        let peaks = peak_energies(b.build().unwrap(), 6, |w| {
+            let v = w.spheres.v[0];
+            v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        });
+        assert_closed_form_loss(&format!("sphere, d = {d}"), &peaks, d);
+    }
+}
+
+#[test]
+fn a_clump_on_a_plate_is_damped_like_a_sphere() {
+    // two members side by side: the body's vertical oscillation is a sphere's with twice the mass
+    // on two contacts
+    let (o, d) = (oscillator(), 0.1);
+    let (mut b, m) = on_a_plate(&o, d);
+    let member = |x: f64| Sphere {
+        centre: [x, 0.0, 0.0],
+        radius: R,
+    };
+    let pair = ClumpTemplate::new(&[member(-R), member(R)], RHO).unwrap();
+    b.clump_with(
+        m,
+        [0.0, 0.0, R - o.delta],
+        Quat::IDENTITY,
+        [0.0, 0.0, -o.v0],
+        [0.0; 3],
+        &pair,
+    );
+    let peaks = peak_energies(b.build().unwrap(), 6, |w| {
+        let v = w.clumps.state[0].velocity;
+        v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    });
+    assert_closed_form_loss("clump", &peaks, d);
 }
 
 #[test]

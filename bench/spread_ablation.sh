@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Which of the paper's settings moves PREP's packing in this engine: PREP, PREP with GA's sliding
 # friction only (μ_s 0.43), with GA's rolling friction only (μ_r 0.36), with both (P-friction),
-# and with the local (Cundall) damping of the paper's solver (Table 2's "numerical damping
-# coefficient", 0.03 for PREP; `[domain] local_damping`), each
+# with the local (Cundall) damping of the paper's solver (Table 2's "numerical damping
+# coefficient", 0.03 for PREP; `[domain] local_damping`), and PREP and its sliding variant at a
+# ten times stiffer softened modulus (50 MPa; "@50MPa", compared with PREP@50MPa), each
 # `tribospread spread --scenario V.toml --seed S --json` at one scale, one thread per run, and a
 # Markdown table per run plus the mean ± sample sd per variant and its difference from PREP.
 #
 # usage: bench/spread_ablation.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
 #                                   OUT=folder for the summaries; a valid summary already in OUT
 #                                   is reused, so a stopped study goes on)
-# Cost, one core: 5 variants × seeds runs of 2–6 min each at the quick scale.
+# Cost, one core: 5 variants × seeds runs of 2–6 min each at the quick scale, the two at 50 MPa
+# about 3× that.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -26,7 +28,11 @@ sliding_friction = 0.43" "rolling|[powder]
 rolling_friction = 0.36" "both|[powder]
 sliding_friction = 0.43
 rolling_friction = 0.36" "damping|[domain]
-local_damping = 0.03")
+local_damping = 0.03" "prep@50MPa|[domain]
+sim_youngs_modulus_pa = 5e7" "sliding@50MPa|[powder]
+sliding_friction = 0.43
+[domain]
+sim_youngs_modulus_pa = 5e7")
 failed=0
 for v in "${variants[@]}"; do
   name=${v%%|*}
@@ -42,8 +48,8 @@ for v in "${variants[@]}"; do
       >"$base.json" 2>"$base.err" || { failed=1; echo "$name seed $s: $(tail -n 1 "$base.err")" >&2; }
   done
 done
-echo "| variant | μ_s | μ_r | local damping | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| variant | μ_s | μ_r | local damping | E_sim (Pa) | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for v in "${variants[@]}"; do
   name=${v%%|*}
   for s in $SEEDS; do
@@ -51,9 +57,9 @@ for v in "${variants[@]}"; do
     if [ -s "$f" ] && jq -e '.packing_density_pct' "$f" >/dev/null 2>&1; then
       jq -r --arg v "$name" --arg s "$s" '
         def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
+        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
     else
-      echo "| $name | | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
+      echo "| $name | | | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
     fi
   done
 done
@@ -81,9 +87,9 @@ def ms(v):
     m = sum(v) / n
     sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
     return m, sd, n
-base = [j["packing_density_pct"] for j in runs("prep")]
-mb, sb, nb = ms(base)
-for name in ["prep", "sliding", "rolling", "both", "damping"]:
+names = ["prep", "sliding", "rolling", "both", "damping", "prep@50MPa", "sliding@50MPa"]
+ref = {n: runs("prep" + (n[n.index("@"):] if "@" in n else "")) for n in names}
+for name in names:
     r = runs(name)
     pk = [j["packing_density_pct"] for j in r]
     m, sd, n = ms(pk)
@@ -92,7 +98,8 @@ for name in ["prep", "sliding", "rolling", "both", "damping"]:
         continue
     sa = ms([j["sa_um"] for j in r if j.get("sa_um") is not None])[0]
     av = ms([j["avalanche_angle_deg"] for j in r if j.get("avalanche_angle_deg") is not None])[0]
-    if name == "prep" or nb == 0:
+    mb, sb, nb = ms([j["packing_density_pct"] for j in ref[name]])
+    if name.startswith("prep") or nb == 0:
         d = "–"
     else:
         se = math.sqrt((sd if n > 1 else 0) ** 2 / n + (sb if nb > 1 else 0) ** 2 / nb)

@@ -56,6 +56,28 @@ impl Polarise<'_> {
     /// The forces on the particles of `s` from the induced dipoles in the held field `e`
     /// (V/m, one per particle), into `out` (N). Returns the number of dipole–charge pairs.
     pub(super) fn forces(&self, s: &Spheres, e: &[Vec3], out: &mut Vec<Vec3>) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (detected above).
+            return unsafe { self.forces_avx2(s, e, out) };
+        }
+        self.forces_any(s, e, out)
+    }
+
+    /// [`Self::forces_any`] compiled for AVX2 (four pairs per instruction in [`pair_rows`];
+    /// the same operations in the same order, so the same result bit for bit).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forces_avx2(&self, s: &Spheres, e: &[Vec3], out: &mut Vec<Vec3>) -> u64 {
+        self.forces_any(s, e, out)
+    }
+
+    /// The sum of [`Self::forces`]: per target, the sources in range of the cells within
+    /// range, compacted ([`PairRows`]); their forces in one branch-free pass ([`pair_rows`]),
+    /// added to the target in source order and to the sources' slots, which are added to the
+    /// particles after the last target.
+    #[inline(always)]
+    fn forces_any(&self, s: &Spheres, e: &[Vec3], out: &mut Vec<Vec3>) -> u64 {
         let n = s.len();
         out.clear();
         out.resize(n, [0.0; 3]);
@@ -93,13 +115,36 @@ impl Polarise<'_> {
         for (&i, &h) in c.idx.iter().zip(&c.h) {
             height[i as usize] = h;
         }
+        let src = SourceRows::of(c, s, &alpha, &pol);
+        let m = c.q.len();
+        // the sources' forces by slot, and one target's pairs in range (compacted)
+        let mut fs = [vec![0.0; m], vec![0.0; m], vec![0.0; m]];
+        let mut pr = PairRows::new(m);
+        // the minimum image along periodic axes (half length ∞ elsewhere: never wraps)
+        let mut len = [0.0; 3];
+        let mut half = [f64::INFINITY; 3];
+        for k in 0..3 {
+            if self.domain.periodic[k] {
+                len[k] = self.domain.hi[k] - self.domain.lo[k];
+                half[k] = 0.5 * len[k];
+            }
+        }
+        let wrap = |d: f64, k: usize| {
+            if d > half[k] {
+                d - len[k]
+            } else if d < -half[k] {
+                d + len[k]
+            } else {
+                d
+            }
+        };
+        let plane = self.plane_normal.is_some();
+        let near = self.near_gap_radii;
         for i in 0..n {
-            let (alpha_i, p) = (alpha[i], pol[i]);
             // a charged target is itself a source: each pair of two charges is summed once,
             // from its lower index, for both dipoles (the other skips it)
             let qi = s.charge[i];
             let both = qi != 0.0;
-            let kqi = COULOMB_K * qi;
             let xi = s.x[i];
             let nx = c.span(0, c.coord(&xi, 0), self.domain.periodic[0], &mut sx);
             let ny = c.span(1, c.coord(&xi, 1), self.domain.periodic[1], &mut sy);
@@ -107,10 +152,18 @@ impl Polarise<'_> {
             slabs.gaps(0, xi[0], &sx[..nx], self.domain, &mut gx);
             slabs.gaps(1, xi[1], &sy[..ny], self.domain, &mut gy);
             slabs.gaps(2, xi[2], &sz[..nz], self.domain, &mut gz);
-            let body_i = s.body[i];
-            // the image of q_i, seen from a dipole j at x_j: x_j − x_i' = −d + 2 h_i n
-            let hi2 = 2.0 * height[i];
-            let mut fi = [0.0; 3];
+            let t = Target {
+                p: pol[i],
+                alpha: alpha[i],
+                kq: COULOMB_K * qi,
+                // the image of q_i, seen from a dipole j at x_j: x_j − x_i' = −d + 2 h_i n
+                h2: 2.0 * height[i],
+                radius: s.radius[i],
+                body: s.body[i] as f64,
+                nrm,
+                gap: near.unwrap_or(0.0),
+            };
+            let mut cnt = 0;
             for (&cz, &hz) in sz[..nz].iter().zip(&gz) {
                 if hz > r2skip {
                     continue;
@@ -120,100 +173,279 @@ impl Polarise<'_> {
                     if hzy > r2skip {
                         continue;
                     }
-                    let row = (cz * c.dims[1] + cy) * c.dims[0];
+                    let row_start = (cz * c.dims[1] + cy) * c.dims[0];
                     for (&cx, &hx) in sx[..nx].iter().zip(&gx) {
                         if hzy + hx > r2skip {
                             continue;
                         }
-                        let cell = row + cx;
+                        let cell = row_start + cx;
                         let (mut a, b) = (c.start[cell] as usize, c.start[cell + 1] as usize);
                         if both {
                             // a cell's sources are in ascending index order
                             a += c.idx[a..b].partition_point(|&j| j as usize <= i);
                         }
+                        // the sources in range, compacted (branch-free: every source is
+                        // written, the count advances only for those that act)
                         for k in a..b {
-                            let j = c.idx[k] as usize;
-                            if j == i {
-                                continue;
-                            }
-                            let xj = c.x[k];
-                            let mut d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                            self.domain.min_image(&mut d);
-                            let r2 = dot(d, d);
-                            if r2 > r2max || r2 == 0.0 || s.body[j] == body_i {
-                                continue;
-                            }
-                            let inv2 = 1.0 / r2;
-                            let inv1 = inv2.sqrt();
-                            let inv3 = inv2 * inv1;
-                            let r = r2 * inv1;
-                            let near = self.near_gap_radii.is_some_and(|g| {
-                                r - s.radius[i] - s.radius[j] < g * s.radius[i].min(s.radius[j])
-                            });
-                            // dipole i in the field of q_j (its own polarisation by q_j taken
-                            // out for a near pair: it is in the two-conductor force)
-                            let kqj = COULOMB_K * c.q[k];
-                            let mut pk = p;
-                            if near {
-                                let t = alpha_i * kqj * inv3;
-                                for a in 0..3 {
-                                    pk[a] -= t * d[a];
-                                }
-                            }
-                            let f = dipole_force(pk, d, kqj, inv3, inv2);
-                            for a in 0..3 {
-                                fi[a] += f[a];
-                                out[j][a] -= f[a];
-                            }
-                            if self.plane_normal.is_some() {
-                                // the image −q_j at x_j − 2 h_j n: x_i − x_j' = d + 2 h_j n
-                                let t = 2.0 * c.h[k];
-                                let m = [d[0] + t * nrm[0], d[1] + t * nrm[1], d[2] + t * nrm[2]];
-                                let f = image_force(p, m, -kqj);
-                                for a in 0..3 {
-                                    fi[a] += f[a];
-                                }
-                            }
-                            pairs += 1;
-                            if !both {
-                                continue;
-                            }
-                            // dipole j in the field of q_i, at offset −d
-                            let pj = pol[j];
-                            let mut pk = pj;
-                            if near {
-                                let t = alpha[j] * kqi * inv3;
-                                for a in 0..3 {
-                                    pk[a] += t * d[a];
-                                }
-                            }
-                            let md = [-d[0], -d[1], -d[2]];
-                            let f = dipole_force(pk, md, kqi, inv3, inv2);
-                            for a in 0..3 {
-                                out[j][a] += f[a];
-                                fi[a] -= f[a];
-                            }
-                            if self.plane_normal.is_some() {
-                                let m = [
-                                    hi2 * nrm[0] - d[0],
-                                    hi2 * nrm[1] - d[1],
-                                    hi2 * nrm[2] - d[2],
-                                ];
-                                let f = image_force(pj, m, -kqi);
-                                for a in 0..3 {
-                                    out[j][a] += f[a];
-                                }
-                            }
-                            pairs += 1;
+                            let d = [
+                                wrap(xi[0] - src.x[k], 0),
+                                wrap(xi[1] - src.y[k], 1),
+                                wrap(xi[2] - src.z[k], 2),
+                            ];
+                            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                            let ok = (r2 <= r2max) & (r2 != 0.0) & (src.body[k] != t.body);
+                            pr.dx[cnt] = d[0];
+                            pr.dy[cnt] = d[1];
+                            pr.dz[cnt] = d[2];
+                            pr.r2[cnt] = r2;
+                            pr.slot[cnt] = k as u32;
+                            cnt += ok as usize;
                         }
                     }
                 }
             }
+            pr.gather(&src, cnt);
+            match (both, plane, near.is_some()) {
+                (false, false, false) => pair_rows::<false, false, false>(&t, &mut pr, cnt),
+                (false, false, true) => pair_rows::<false, false, true>(&t, &mut pr, cnt),
+                (false, true, false) => pair_rows::<false, true, false>(&t, &mut pr, cnt),
+                (false, true, true) => pair_rows::<false, true, true>(&t, &mut pr, cnt),
+                (true, false, false) => pair_rows::<true, false, false>(&t, &mut pr, cnt),
+                (true, false, true) => pair_rows::<true, false, true>(&t, &mut pr, cnt),
+                (true, true, false) => pair_rows::<true, true, false>(&t, &mut pr, cnt),
+                (true, true, true) => pair_rows::<true, true, true>(&t, &mut pr, cnt),
+            }
+            // the pairs' forces in source order: to the target, and to each source's slot
+            let mut fi = [0.0; 3];
+            for k in 0..cnt {
+                let j = pr.slot[k] as usize;
+                fi[0] += pr.fi[0][k];
+                fi[1] += pr.fi[1][k];
+                fi[2] += pr.fi[2][k];
+                fs[0][j] += pr.fj[0][k];
+                fs[1][j] += pr.fj[1][k];
+                fs[2][j] += pr.fj[2][k];
+            }
+            pairs += if both { 2 * cnt as u64 } else { cnt as u64 };
             for a in 0..3 {
                 out[i][a] += fi[a];
             }
         }
+        for (k, &j) in c.idx.iter().enumerate() {
+            let o = &mut out[j as usize];
+            o[0] += fs[0][k];
+            o[1] += fs[1][k];
+            o[2] += fs[2][k];
+        }
         pairs
+    }
+}
+
+/// The target of [`pair_rows`]: its dipole, polarisability, k q, twice its height
+/// above the image plane, radius and body, and the sum's constants.
+struct Target {
+    p: Vec3,
+    alpha: f64,
+    kq: f64,
+    h2: f64,
+    radius: f64,
+    body: f64,
+    nrm: Vec3,
+    /// Pairs with a surface gap below this many smaller radii hold their mutual polarisation.
+    gap: f64,
+}
+
+/// The sources of [`Cells`] by slot as columns: position, k q, twice the height above the
+/// image plane, radius, body, polarisability and dipole.
+struct SourceRows {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    kq: Vec<f64>,
+    h2: Vec<f64>,
+    radius: Vec<f64>,
+    body: Vec<f64>,
+    alpha: Vec<f64>,
+    px: Vec<f64>,
+    py: Vec<f64>,
+    pz: Vec<f64>,
+}
+
+impl SourceRows {
+    fn of(c: &Cells, s: &Spheres, alpha: &[f64], pol: &[Vec3]) -> SourceRows {
+        let m = c.idx.len();
+        let mut r = SourceRows {
+            x: Vec::with_capacity(m),
+            y: Vec::with_capacity(m),
+            z: Vec::with_capacity(m),
+            kq: Vec::with_capacity(m),
+            h2: Vec::with_capacity(m),
+            radius: Vec::with_capacity(m),
+            body: Vec::with_capacity(m),
+            alpha: Vec::with_capacity(m),
+            px: Vec::with_capacity(m),
+            py: Vec::with_capacity(m),
+            pz: Vec::with_capacity(m),
+        };
+        for (k, &j) in c.idx.iter().enumerate() {
+            let j = j as usize;
+            r.x.push(c.x[k][0]);
+            r.y.push(c.x[k][1]);
+            r.z.push(c.x[k][2]);
+            r.kq.push(COULOMB_K * c.q[k]);
+            r.h2.push(2.0 * c.h[k]);
+            r.radius.push(s.radius[j]);
+            r.body.push(s.body[j] as f64);
+            r.alpha.push(alpha[j]);
+            r.px.push(pol[j][0]);
+            r.py.push(pol[j][1]);
+            r.pz.push(pol[j][2]);
+        }
+        r
+    }
+}
+
+/// One target's pairs in range, compacted: separation d = x_i − x_j (minimum image), |d|²
+/// and slot of each source; the source's columns gathered by [`PairRows::gather`]; the forces
+/// on the target and on the source of each pair ([`pair_rows`]).
+struct PairRows {
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    dz: Vec<f64>,
+    r2: Vec<f64>,
+    slot: Vec<u32>,
+    kq: Vec<f64>,
+    h2: Vec<f64>,
+    radius: Vec<f64>,
+    alpha: Vec<f64>,
+    px: Vec<f64>,
+    py: Vec<f64>,
+    pz: Vec<f64>,
+    fi: [Vec<f64>; 3],
+    fj: [Vec<f64>; 3],
+}
+
+impl PairRows {
+    /// Room for `m` pairs (every source).
+    fn new(m: usize) -> PairRows {
+        let col = || vec![0.0; m];
+        PairRows {
+            dx: col(),
+            dy: col(),
+            dz: col(),
+            r2: col(),
+            slot: vec![0; m],
+            kq: col(),
+            h2: col(),
+            radius: col(),
+            alpha: col(),
+            px: col(),
+            py: col(),
+            pz: col(),
+            fi: [col(), col(), col()],
+            fj: [col(), col(), col()],
+        }
+    }
+
+    /// The columns of the sources of the first `cnt` pairs, from `src` by slot.
+    fn gather(&mut self, src: &SourceRows, cnt: usize) {
+        for (k, &j) in self.slot[..cnt].iter().enumerate() {
+            let j = j as usize;
+            self.kq[k] = src.kq[j];
+            self.h2[k] = src.h2[j];
+            self.radius[k] = src.radius[j];
+            self.alpha[k] = src.alpha[j];
+            self.px[k] = src.px[j];
+            self.py[k] = src.py[j];
+            self.pz[k] = src.pz[j];
+        }
+    }
+}
+
+/// The forces of the first `cnt` pairs of `pr` with the target `t` (every pair acts): on the
+/// target into `pr.fi`, on the source into `pr.fj`, with the images of both in the plane
+/// (`PLANE`), the source's dipole too where it carries a charge itself (`BOTH`), and the near
+/// pairs' own polarisation taken out (`NEAR`). Branch-free over contiguous columns, so that it
+/// runs several pairs per instruction.
+#[inline(always)]
+fn pair_rows<const BOTH: bool, const PLANE: bool, const NEAR: bool>(
+    t: &Target,
+    pr: &mut PairRows,
+    cnt: usize,
+) {
+    let (dx, dy, dz, r2v) = (&pr.dx[..cnt], &pr.dy[..cnt], &pr.dz[..cnt], &pr.r2[..cnt]);
+    let (kq, h2, rad) = (&pr.kq[..cnt], &pr.h2[..cnt], &pr.radius[..cnt]);
+    let (alp, px, py, pz) = (
+        &pr.alpha[..cnt],
+        &pr.px[..cnt],
+        &pr.py[..cnt],
+        &pr.pz[..cnt],
+    );
+    let [fix, fiy, fiz] = &mut pr.fi;
+    let [fjx, fjy, fjz] = &mut pr.fj;
+    let (fix, fiy, fiz) = (&mut fix[..cnt], &mut fiy[..cnt], &mut fiz[..cnt]);
+    let (fjx, fjy, fjz) = (&mut fjx[..cnt], &mut fjy[..cnt], &mut fjz[..cnt]);
+    let (p, nrm) = (t.p, t.nrm);
+    for k in 0..cnt {
+        let d = [dx[k], dy[k], dz[k]];
+        let r2 = r2v[k];
+        let inv2 = 1.0 / r2;
+        let inv1 = inv2.sqrt();
+        let inv3 = inv2 * inv1;
+        let kqj = kq[k];
+        let near = NEAR && {
+            let r = r2 * inv1;
+            let rj = rad[k];
+            let rmin = if t.radius < rj { t.radius } else { rj };
+            r - t.radius - rj < t.gap * rmin
+        };
+        // dipole i in the field of q_j (its own polarisation by q_j taken out for a near
+        // pair: it is in the two-conductor force)
+        let s1 = if near { t.alpha * kqj * inv3 } else { 0.0 };
+        let pk = [p[0] - s1 * d[0], p[1] - s1 * d[1], p[2] - s1 * d[2]];
+        let f = dipole_force(pk, d, kqj, inv3, inv2);
+        let mut fi = f;
+        let mut fj = [-f[0], -f[1], -f[2]];
+        // the images: |x_i − x_j'| = |x_j − x_i'| (a reflection keeps distances), so the two
+        // share one distance
+        let (mut invm2, mut invm3) = (0.0, 0.0);
+        if PLANE {
+            // the image −q_j at x_j − 2 h_j n: x_i − x_j' = d + 2 h_j n
+            let m = [
+                d[0] + h2[k] * nrm[0],
+                d[1] + h2[k] * nrm[1],
+                d[2] + h2[k] * nrm[2],
+            ];
+            invm2 = 1.0 / (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+            invm3 = invm2 * invm2.sqrt();
+            let g = dipole_force(p, m, -kqj, invm3, invm2);
+            fi = [fi[0] + g[0], fi[1] + g[1], fi[2] + g[2]];
+        }
+        if BOTH {
+            // dipole j in the field of q_i, at offset −d
+            let pj = [px[k], py[k], pz[k]];
+            let s2 = if near { alp[k] * t.kq * inv3 } else { 0.0 };
+            let pk = [pj[0] + s2 * d[0], pj[1] + s2 * d[1], pj[2] + s2 * d[2]];
+            let md = [-d[0], -d[1], -d[2]];
+            let f = dipole_force(pk, md, t.kq, inv3, inv2);
+            fj = [fj[0] + f[0], fj[1] + f[1], fj[2] + f[2]];
+            fi = [fi[0] - f[0], fi[1] - f[1], fi[2] - f[2]];
+            if PLANE {
+                let m = [
+                    t.h2 * nrm[0] - d[0],
+                    t.h2 * nrm[1] - d[1],
+                    t.h2 * nrm[2] - d[2],
+                ];
+                let g = dipole_force(pj, m, -t.kq, invm3, invm2);
+                fj = [fj[0] + g[0], fj[1] + g[1], fj[2] + g[2]];
+            }
+        }
+        fix[k] = fi[0];
+        fiy[k] = fi[1];
+        fiz[k] = fi[2];
+        fjx[k] = fj[0];
+        fjy[k] = fj[1];
+        fjz[k] = fj[2];
     }
 }
 
@@ -279,13 +511,6 @@ fn dipole_force(p: Vec3, r: Vec3, kq: f64, inv3: f64, inv2: f64) -> Vec3 {
         k * (p[1] - pr * r[1]),
         k * (p[2] - pr * r[2]),
     ]
-}
-
-/// [`dipole_in_charge_field`] by one division and one root (an image's force).
-#[inline]
-fn image_force(p: Vec3, r: Vec3, kq: f64) -> Vec3 {
-    let inv2 = 1.0 / dot(r, r);
-    dipole_force(p, r, kq, inv2 * inv2.sqrt(), inv2)
 }
 
 /// Force on a dipole `p` (C·m) at offset `r` (m) from a point charge with k q = `kq` (V·m):

@@ -64,7 +64,7 @@
 //! |---|---|
 //! | this file | the grid of sources, targets and cell multipoles; the per-cell passes (stencils, far cells, the symmetric near sum's buffers) |
 //! | `expansion.rs` | a cell's multipole expansion and its field; the far cells as a structure of arrays |
-//! | `kernels/` | the near-field kernels (scalar, SSE2, AVX-512) and the [`FieldKernel`] option |
+//! | `kernels/` | the near-field kernels (scalar, SSE2, AVX2, AVX-512) and the [`FieldKernel`] option |
 
 mod expansion;
 mod kernels;
@@ -75,9 +75,9 @@ use crate::cells::{counting_sort, CellGrid};
 use crate::neighbor::Domain;
 use crate::vec3::{dot, sub, Vec3};
 use expansion::{FarSoa, Multipole};
-use kernels::wide_kernel;
 pub use kernels::FieldKernel;
 pub(crate) use kernels::Kernels;
+use kernels::{quad_kernel, wide_kernel};
 use rayon::prelude::*;
 
 /// A neighbouring cell of a stencil: its index and the shift that brings it next to the target.
@@ -112,6 +112,9 @@ pub(crate) struct MultipoleGrid {
     pub near_evals: u64,
     /// The near-field kernel runs eight sources per instruction (AVX-512, detected at run time).
     wide: bool,
+    /// Without `wide`: the near-field kernels run four sources per instruction (AVX2, detected
+    /// at run time).
+    quad: bool,
 }
 
 impl MultipoleGrid {
@@ -300,6 +303,7 @@ impl MultipoleGrid {
         out.clear();
         out.resize(n, [0.0; 3]);
         self.wide = kernels.wide && wide_kernel();
+        self.quad = kernels.wide && !self.wide && quad_kernel();
         if self.sq.is_empty() {
             self.far_evals = 0;
             self.near_evals = 0;
@@ -350,8 +354,8 @@ impl MultipoleGrid {
                 this.src_start[cell + 1] as usize,
             );
             part.e.reserve(tb - ta);
-            // the far cells as rows of a structure of arrays, eight cells per instruction
-            let wide_far = cfg!(target_arch = "x86_64") && this.wide;
+            // the far cells as rows of a structure of arrays, eight (four) cells per instruction
+            let wide_far = cfg!(target_arch = "x86_64") && (this.wide || this.quad);
             if wide_far {
                 far_soa.fill(this, &st.far);
             }
@@ -599,15 +603,21 @@ impl MultipoleGrid {
         let big = f64::INFINITY;
         #[cfg(target_arch = "x86_64")]
         if let Some(fs) = far_soa {
-            // SAFETY: a FarSoa is built only when the processor has AVX-512F (`wide`).
             let image = ctx.plane.map(|(p0, n)| {
                 let h2 = 2.0 * dot(sub(xi, p0), n);
                 ([xi[0] - h2 * n[0], xi[1] - h2 * n[1], xi[2] - h2 * n[2]], n)
             });
-            let (de, used) =
-                unsafe { kernels::avx512::far_sum(fs, xi, ctx.rc2, ctx.open2, image, opened) };
+            // SAFETY: a FarSoa is built only when the processor has AVX-512F (`wide`) or AVX2
+            // and FMA (`quad`).
+            let (de, used) = unsafe {
+                if self.wide {
+                    kernels::avx512::far_sum(fs, xi, ctx.rc2, ctx.open2, image, opened)
+                } else {
+                    kernels::avx2::far_sum(fs, xi, ctx.rc2, ctx.open2, image, opened)
+                }
+            };
             nf += used;
-            if !ctx.min_image {
+            if self.wide && !ctx.min_image {
                 // the opened cells as runs of adjacent sources, summed in one call
                 runs.clear();
                 for &o in opened.iter() {

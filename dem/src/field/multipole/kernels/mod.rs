@@ -3,6 +3,7 @@
 //! | kernel | sources per instruction | pairs |
 //! |---|---|---|
 //! | `avx512.rs` | eight (AVX-512F, detected at run time) | one-sided sums, symmetric pair sums, far-cell expansions |
+//! | `avx2.rs` | four (AVX2 and FMA, detected at run time; where there is no AVX-512F) | one-sided sums, symmetric pair sums, far-cell expansions |
 //! | `sse2.rs` | two (SSE2, every x86-64) | one-sided sums, symmetric pair sums |
 //! | this file | one (scalar; the minimum-image variants and the tails) | both |
 //!
@@ -15,6 +16,8 @@ use crate::vec3::Vec3;
 use serde::{Deserialize, Serialize};
 
 #[cfg(target_arch = "x86_64")]
+pub(super) mod avx2;
+#[cfg(target_arch = "x86_64")]
 pub(super) mod avx512;
 #[cfg(target_arch = "x86_64")]
 mod sse2;
@@ -24,15 +27,16 @@ mod sse2;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FieldKernel {
-    /// The fastest this processor runs: eight-wide where it has AVX-512F, each source pair
+    /// The fastest this processor runs: eight-wide where it has AVX-512F (else four-wide
+    /// where it has AVX2 and FMA), each source pair
     /// once to both bodies (Newton's third law) where every source is a target (default).
     #[default]
     Auto,
-    /// Without AVX-512 (the SSE2 and scalar kernels), pairs once to both.
+    /// Without AVX-512 and AVX2 (the SSE2 and scalar kernels), pairs once to both.
     Portable,
-    /// Eight-wide where available, every target summing its near sources itself.
+    /// Eight- or four-wide where available, every target summing its near sources itself.
     OneSided,
-    /// Without AVX-512, every target summing its near sources itself.
+    /// Without AVX-512 and AVX2, every target summing its near sources itself.
     PortableOneSided,
 }
 
@@ -57,10 +61,24 @@ impl FieldKernel {
 /// Which near-field kernels [`MultipoleGrid::fields`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Kernels {
-    /// Eight sources per instruction where the processor has AVX-512F (else two, SSE2, or one).
+    /// Eight sources per instruction where the processor has AVX-512F, four where it has AVX2
+    /// (else two, SSE2, or one).
     pub wide: bool,
     /// Each source–source pair once, to both (Newton's third law), where every source is a target.
     pub symmetric: bool,
+}
+
+/// True when the four-wide kernels can run here (x86-64 with AVX2 and FMA).
+#[inline]
+pub(super) fn quad_kernel() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// The sources' columns, for the wide kernels.
@@ -153,6 +171,17 @@ impl MultipoleGrid {
                         avx512::pair_sum::<true>(&s, p, runs, ctx.rc2, nrm, bx, by, bz)
                     }
                     None => avx512::pair_sum::<false>(&s, p, runs, ctx.rc2, [0.0; 3], bx, by, bz),
+                }
+            };
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.quad && !ctx.min_image {
+            let s = self.sources();
+            // SAFETY: `quad` is set only when the processor has AVX2 (`quad_kernel`).
+            return unsafe {
+                match ctx.plane {
+                    Some((_, nrm)) => avx2::pair_sum::<true>(&s, p, runs, ctx.rc2, nrm, bx, by, bz),
+                    None => avx2::pair_sum::<false>(&s, p, runs, ctx.rc2, [0.0; 3], bx, by, bz),
                 }
             };
         }
@@ -297,7 +326,15 @@ impl MultipoleGrid {
             return unsafe { avx512::near_sum::<IMAGES>(sx, sy, sz, sq, sh, x0, rc2, nrm) };
         }
         #[cfg(target_arch = "x86_64")]
-        if !MIN_IMAGE {
+        if !MIN_IMAGE && self.quad {
+            // four sources per instruction; the tail below
+            // SAFETY: `quad` is set only when the processor has AVX2 (`quad_kernel`).
+            let e = unsafe { avx2::near_quads::<IMAGES>(sx, sy, sz, sq, sh, x0, rc2, nrm) };
+            ex = e[0];
+            ey = e[1];
+            ez = e[2];
+            start = m - m % 4;
+        } else if !MIN_IMAGE {
             // two sources per instruction (SSE2 is part of every x86-64); the tail below
             let e = sse2::near_pairs::<IMAGES>(sx, sy, sz, sq, sh, x0, rc2, nrm);
             ex = e[0];

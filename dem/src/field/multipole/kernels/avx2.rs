@@ -286,7 +286,7 @@ pub(in crate::field::multipole) unsafe fn far_sum(
     opened.clear();
     let len = f.len;
     // the rows are padded to a multiple of 8 (so of 4): every load below is in bounds
-    assert!(f.v.len() == FarSoa::ROWS * len && f.count <= len && len % 4 == 0);
+    assert!(f.v.len() == FarSoa::ROWS * len && f.count <= len && len.is_multiple_of(4));
     let row = |r: usize, k: usize| {
         // SAFETY: r < ROWS and k + 4 <= len (k steps by 4 below len, a multiple of 4).
         unsafe { _mm256_loadu_pd(f.v.as_ptr().add(r * len + k)) }

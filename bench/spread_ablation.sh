@@ -2,16 +2,17 @@
 # Which of the paper's settings moves PREP's packing in this engine: PREP, PREP with GA's sliding
 # friction only (μ_s 0.43), with GA's rolling friction only (μ_r 0.36), with both (P-friction),
 # with the local (Cundall) damping of the paper's solver (Table 2's "numerical damping
-# coefficient", 0.03 for PREP; `[domain] local_damping`), and PREP and its sliding variant at a
-# ten times stiffer softened modulus (50 MPa; "@50MPa", compared with PREP@50MPa), each
+# coefficient", 0.03 for PREP; `[domain] local_damping`), and PREP, its sliding variant and
+# P-friction at a ten times stiffer softened modulus (50 MPa; "@50MPa", compared with
+# PREP@50MPa), each
 # `tribospread spread --scenario V.toml --seed S --json` at one scale, one thread per run, and a
 # Markdown table per run plus the mean ± sample sd per variant and its difference from PREP.
 #
 # usage: bench/spread_ablation.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
 #                                   OUT=folder for the summaries; a valid summary already in OUT
 #                                   is reused, so a stopped study goes on)
-# Cost, one core: 5 variants × seeds runs of 2–6 min each at the quick scale, the two at 50 MPa
-# about 3× that.
+# Cost, one core: 5 variants × seeds runs of 2–6 min each at the quick scale, the three at 50 MPa
+# about 2× that.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -31,6 +32,10 @@ rolling_friction = 0.36" "damping|[domain]
 local_damping = 0.03" "prep@50MPa|[domain]
 sim_youngs_modulus_pa = 5e7" "sliding@50MPa|[powder]
 sliding_friction = 0.43
+[domain]
+sim_youngs_modulus_pa = 5e7" "both@50MPa|[powder]
+sliding_friction = 0.43
+rolling_friction = 0.36
 [domain]
 sim_youngs_modulus_pa = 5e7")
 failed=0
@@ -87,7 +92,7 @@ def ms(v):
     m = sum(v) / n
     sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
     return m, sd, n
-names = ["prep", "sliding", "rolling", "both", "damping", "prep@50MPa", "sliding@50MPa"]
+names = ["prep", "sliding", "rolling", "both", "damping", "prep@50MPa", "sliding@50MPa", "both@50MPa"]
 ref = {n: runs("prep" + (n[n.index("@"):] if "@" in n else "")) for n in names}
 for name in names:
     r = runs(name)

@@ -39,6 +39,7 @@ rolling_friction = 0.36
 [domain]
 sim_youngs_modulus_pa = 5e7")
 failed=0
+reused=()
 for v in "${variants[@]}"; do
   name=${v%%|*}
   {
@@ -48,7 +49,10 @@ for v in "${variants[@]}"; do
   } >"$OUT/$name.toml"
   for s in $SEEDS; do
     base="$OUT/$name-s$s"
-    [ -s "$base.json" ] && jq -e '.packing_density_pct' "$base.json" >/dev/null 2>&1 && continue
+    if [ -s "$base.json" ] && jq -e '.packing_density_pct' "$base.json" >/dev/null 2>&1; then
+      reused+=("$name#$s")
+      continue
+    fi
     RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$OUT/$name.toml" --seed "$s" --json \
       >"$base.json" 2>"$base.err" || { failed=1; echo "$name seed $s: $(tail -n 1 "$base.err")" >&2; }
   done
@@ -68,6 +72,10 @@ for v in "${variants[@]}"; do
     fi
   done
 done
+if [ ${#reused[@]} -gt 0 ]; then
+  echo
+  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
+fi
 echo
 echo "| variant | seeds | packing (%) mean ± sd | change from PREP (points) ± standard error | Sa (µm) | avalanche (°) |"
 echo "|---|---|---|---|---|---|"

@@ -5,7 +5,9 @@
 # and F_c-90 per width: mean ± sample sd over the seeds.
 #
 # usage: bench/spread_width.sh   (WIDTHS_MM="0.5 1 2 4" SEEDS="1 2" PRESET=prep SIDES=periodic
-#                                 BIN=target/release/tribospread OUT=folder for the summaries)
+#                                 BIN=target/release/tribospread OUT=folder for the summaries;
+#                                 a valid summary already in OUT is reused; TABLE_ONLY=1 runs
+#                                 nothing and tabulates what OUT holds, naming what is missing)
 # Cost, one core: ≈ 6, 11, 23 and 45 min per seed at 0.5, 1, 2 and 4 mm.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +22,8 @@ SIDES=${SIDES:-periodic}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
 failed=0
+reused=()
+missing=()
 for w in $WIDTHS_MM; do
   n=$(awk -v w="$w" 'BEGIN {printf "%d", 6000 * w + 0.5}')
   cat >"$OUT/w$w.toml" <<TOML
@@ -33,7 +37,14 @@ sides = "$SIDES"
 TOML
   for s in $SEEDS; do
     base="$OUT/w$w-s$s"
-    [ -s "$base.json" ] && jq -e . "$base.json" >/dev/null 2>&1 && continue
+    if [ -s "$base.json" ] && jq -e . "$base.json" >/dev/null 2>&1; then
+      reused+=("$w mm seed $s")
+      continue
+    fi
+    if [ -n "${TABLE_ONLY:-}" ]; then
+      missing+=("$w mm seed $s")
+      continue
+    fi
     RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$OUT/w$w.toml" --seed "$s" --json \
       >"$base.json" 2>"$base.err" || { failed=1; echo "width $w mm seed $s: $(tail -n 1 "$base.err")" >&2; }
   done
@@ -46,7 +57,9 @@ for w in $WIDTHS_MM; do
     f="$OUT/w$w-s$s.json"
     [ -s "$f" ] && jq -e . "$f" >/dev/null 2>&1 && files+=("$f")
   done
-  [ ${#files[@]} -eq 0 ] && { echo "| $w | $SIDES | – | 0 | failed | | | | | |"; continue; }
+  none=failed
+  [ -n "${TABLE_ONLY:-}" ] && none="not run"
+  [ ${#files[@]} -eq 0 ] && { echo "| $w | $SIDES | – | 0 | $none | | | | | |"; continue; }
   jq -s -r --arg w "$w" --arg sides "$SIDES" '
     def ms(f): (map(f) | map(select(. != null))) as $v | ($v | length) as $n
       | if $n == 0 then "–" else ($v | add / $n) as $m
@@ -55,4 +68,12 @@ for w in $WIDTHS_MM; do
           else "\($m * 10 | round / 10)" end end;
     "| \($w) | \($sides) | \(.[0].n_particles) | \(length) | \(ms(.packing_density_pct)) | \(ms(.sa_um)) | \(ms(.pore_area_fraction * 100)) | \(ms(.mass_flow_mean_ug / ($w | tonumber))) | \(ms(.fc90_uN)) | \(ms(.wall_time_s)) |"' "${files[@]}"
 done
+if [ ${#reused[@]} -gt 0 ]; then
+  echo
+  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): $(printf '%s; ' "${reused[@]}" | sed 's/; $//')."
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo
+  echo "Not run (TABLE_ONLY): $(printf '%s; ' "${missing[@]}" | sed 's/; $//')."
+fi
 exit $failed

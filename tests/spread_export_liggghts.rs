@@ -440,6 +440,10 @@ fn export_refuses_what_liggghts_cannot_express_naming_the_key() {
             ("shape = \"spheres\"", "shape = \"prep\""),
             "'powder.shape'",
         ),
+        (
+            ("[domain]\n", "[domain]\nlocal_damping = 0.02\n"),
+            "'domain.local_damping'",
+        ),
     ] {
         let text = base.replacen(edit.0, edit.1, 1);
         assert_ne!(text, base, "the edit {edit:?} applies");

@@ -8,18 +8,20 @@ fn point(q: f64, xq: Vec3, x: Vec3) -> Vec3 {
     [s * d[0], s * d[1], s * d[2]]
 }
 
-/// The eight-wide near-field kernel (where the processor has it) equals the point-charge
-/// sum with images and the cutoff to round-off, for every tail length.
-#[test]
+/// A near-field kernel's field from random sources with floor images at the first source
+/// (masked out with its image) and a cutoff that drops some, against the point-charge sum, for
+/// each source count in `sizes`: `kernel(sx, sy, sz, sq, sh, x0, rc2, nrm)`.
 #[cfg(target_arch = "x86_64")]
-fn wide_near_kernel_equals_the_point_charge_sum() {
-    if !wide_kernel() {
-        return;
-    }
-    let mut rng = crate::rng::seeded(5);
+#[allow(clippy::type_complexity)]
+fn near_kernel_equals_the_point_charge_sum(
+    seed: u64,
+    sizes: &[usize],
+    kernel: impl Fn(&[f64], &[f64], &[f64], &[f64], &[f64], Vec3, f64, Vec3) -> Vec3,
+) {
+    let mut rng = crate::rng::seeded(seed);
     let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
     let nrm = [0.0, 0.0, 1.0];
-    for m in [1usize, 7, 8, 9, 18, 33] {
+    for &m in sizes {
         let src: Vec<(Vec3, f64)> = (0..m)
             .map(|_| {
                 let x = [1e-4 * rnd(), 1e-4 * rnd(), 2e-5 + 1e-4 * rnd()];
@@ -30,12 +32,9 @@ fn wide_near_kernel_equals_the_point_charge_sum() {
         let (sx, sy, sz) = (col(0), col(1), col(2));
         let sq: Vec<f64> = src.iter().map(|s| s.1).collect();
         let sh = sz.clone(); // heights above the plane z = 0
-                             // the target at a source (masked out with its image) and a cutoff that drops some
         let x0 = src[0].0;
         let rc2 = 0.8e-4 * 0.8e-4;
-        let wide = unsafe {
-            super::kernels::avx512::near_sum::<true>(&sx, &sy, &sz, &sq, &sh, x0, rc2, nrm)
-        };
+        let got = kernel(&sx, &sy, &sz, &sq, &sh, x0, rc2, nrm);
         let mut e = [0.0; 3];
         for (x, q) in &src {
             let d = sub(x0, *x);
@@ -50,11 +49,28 @@ fn wide_near_kernel_equals_the_point_charge_sum() {
         let scale = dot(e, e).sqrt().max(1e-30);
         for k in 0..3 {
             assert!(
-                (wide[k] - e[k]).abs() <= 1e-13 * scale,
-                "m {m}: {wide:?} vs {e:?}"
+                (got[k] - e[k]).abs() <= 1e-13 * scale,
+                "m {m}: {got:?} vs {e:?}"
             );
         }
     }
+}
+
+/// The eight-wide near-field kernel (where the processor has it) equals the point-charge
+/// sum with images and the cutoff to round-off, for every tail length.
+#[test]
+#[cfg(target_arch = "x86_64")]
+fn wide_near_kernel_equals_the_point_charge_sum() {
+    if !wide_kernel() {
+        return;
+    }
+    near_kernel_equals_the_point_charge_sum(
+        5,
+        &[1, 7, 8, 9, 18, 33],
+        |sx, sy, sz, sq, sh, x0, rc2, nrm| unsafe {
+            super::kernels::avx512::near_sum::<true>(sx, sy, sz, sq, sh, x0, rc2, nrm)
+        },
+    );
 }
 
 /// The four-wide near-field kernel (where the processor has AVX2 and FMA) equals the
@@ -66,46 +82,13 @@ fn quad_near_kernel_equals_the_point_charge_sum() {
     if !super::kernels::quad_kernel() {
         return;
     }
-    let mut rng = crate::rng::seeded(7);
-    let mut rnd = || rand::RngExt::random::<f64>(&mut rng);
-    let nrm = [0.0, 0.0, 1.0];
-    for m in [4usize, 8, 12, 32] {
-        let src: Vec<(Vec3, f64)> = (0..m)
-            .map(|_| {
-                let x = [1e-4 * rnd(), 1e-4 * rnd(), 2e-5 + 1e-4 * rnd()];
-                (x, (rnd() - 0.5) * 1e-14)
-            })
-            .collect();
-        let col = |k: usize| src.iter().map(|(x, _)| x[k]).collect::<Vec<_>>();
-        let (sx, sy, sz) = (col(0), col(1), col(2));
-        let sq: Vec<f64> = src.iter().map(|s| s.1).collect();
-        // heights above the plane z = 0; the target at a source (masked out with its image)
-        // and a cutoff that drops some
-        let sh = sz.clone();
-        let x0 = src[0].0;
-        let rc2 = 0.8e-4 * 0.8e-4;
-        let quad = unsafe {
-            super::kernels::avx2::near_quads::<true>(&sx, &sy, &sz, &sq, &sh, x0, rc2, nrm)
-        };
-        let mut e = [0.0; 3];
-        for (x, q) in &src {
-            let d = sub(x0, *x);
-            let r2 = dot(d, d);
-            if r2 == 0.0 || r2 > rc2 {
-                continue;
-            }
-            let xm = [x[0], x[1], -x[2]];
-            let (f, g) = (point(*q, *x, x0), point(-*q, xm, x0));
-            e = [e[0] + f[0] + g[0], e[1] + f[1] + g[1], e[2] + f[2] + g[2]];
-        }
-        let scale = dot(e, e).sqrt().max(1e-30);
-        for k in 0..3 {
-            assert!(
-                (quad[k] - e[k]).abs() <= 1e-13 * scale,
-                "m {m}: {quad:?} vs {e:?}"
-            );
-        }
-    }
+    near_kernel_equals_the_point_charge_sum(
+        7,
+        &[4, 8, 12, 32],
+        |sx, sy, sz, sq, sh, x0, rc2, nrm| unsafe {
+            super::kernels::avx2::near_quads::<true>(sx, sy, sz, sq, sh, x0, rc2, nrm)
+        },
+    );
 }
 
 /// A cell's expansion converges to the direct field of its charges like (a/r)³, and its

@@ -42,16 +42,23 @@ fn frictionless() -> ContactModel {
     }
 }
 
+/// A builder of steel spheres under gravity, elastic and frictionless contacts, local damping
+/// `d` and time step `dt`; returns it with the steel material.
+fn damped_world(d: f64, dt: f64) -> (WorldBuilder, u16) {
+    let mut b = WorldBuilder::new(open_box());
+    let m = b.material(steel());
+    b.default_pair(elastic())
+        .model(frictionless())
+        .gravity([0.0, 0.0, -9.81])
+        .local_damping(d)
+        .dt(Some(dt));
+    (b, m)
+}
+
 #[test]
 fn a_falling_sphere_accelerates_at_g_times_one_minus_d() {
     for d in [0.0, 0.02, 0.3] {
-        let mut b = WorldBuilder::new(open_box());
-        let m = b.material(steel());
-        b.default_pair(elastic())
-            .model(frictionless())
-            .gravity([0.0, 0.0, -9.81])
-            .local_damping(d)
-            .dt(Some(5e-7));
+        let (mut b, m) = damped_world(d, 5e-7);
         b.sphere_with(m, [0.0, 0.0, 5e-4], [0.0; 3], [0.0; 3], R);
         let mut w = b.build().unwrap();
         for _ in 0..1000 {
@@ -118,13 +125,7 @@ fn oscillator() -> Oscillator {
 
 /// A builder with damping `d`, an elastic frictionless plate and a time step of 1/400 period.
 fn on_a_plate(o: &Oscillator, d: f64) -> (WorldBuilder, u16) {
-    let mut b = WorldBuilder::new(open_box());
-    let m = b.material(steel());
-    b.default_pair(elastic())
-        .model(frictionless())
-        .gravity([0.0, 0.0, -9.81])
-        .local_damping(d)
-        .dt(Some(2.0 * PI / o.omega / 400.0));
+    let (mut b, m) = damped_world(d, 2.0 * PI / o.omega / 400.0);
     b.wall(Wall::plane("plate", [0.0; 3], [0.0, 0.0, 1.0], m));
     (b, m)
 }

@@ -32,7 +32,7 @@ pub(crate) fn kick(s: &mut Spheres, half: f64, damping: f64, parallel: bool) -> 
 
 /// The sign of `x`: −1, 0 or +1.
 #[inline(always)]
-fn sgn(x: f64) -> f64 {
+pub(crate) fn sgn(x: f64) -> f64 {
     ((x > 0.0) as i32 - (x < 0.0) as i32) as f64
 }
 

@@ -102,13 +102,12 @@ impl BodyState {
     /// scaled by 1 − d·sgn(Δv·(v + Δv)), each component of the angular-momentum change τ·dt by
     /// 1 − d·sgn(τ·ω) (the body's angular velocity before the kick), as the spheres' kick does.
     pub fn kick_damped(&mut self, force: Vec3, torque: Vec3, dt: f64, d: f64) {
+        use crate::pipeline::integrate::{damped, sgn};
         let k = dt / self.mass;
         let w = self.angular_velocity();
-        let sgn = |x: f64| ((x > 0.0) as i32 - (x < 0.0) as i32) as f64;
         let mut t = torque;
         for a in 0..3 {
-            let dv = force[a] * k;
-            self.velocity[a] += dv * (1.0 - d * sgn(dv * (self.velocity[a] + dv)));
+            self.velocity[a] += damped(force[a] * k, self.velocity[a], d);
             t[a] *= 1.0 - d * sgn(torque[a] * w[a]);
         }
         self.angular_momentum = rotation::kick(self.angular_momentum, t, dt);

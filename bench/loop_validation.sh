@@ -4,15 +4,16 @@
 # effect at a time (none, surface energy, capillary bridges, friction, held charge), at seeds
 # disjoint from the emulator's training design and from the confirming runs; the loop then
 # searches on a Gaussian-process emulator trained on other DEM runs of the same set-up, names the
-# effect, fits its strength and confirms it with fresh DEM runs. One emulator folder serves every
+# effect, fits its strength and confirms it with fresh DEM runs, refining the emulator with each
+# confirmation (the sequential design, `--emulator-refine`, default 2 rounds). One emulator folder serves every
 # case, so the training runs are paid by the first case only. Prints one Markdown table row per
 # case (hidden effect, named effect, fit, interval, χ², emulator against DEM at the fitted point,
-# runs, wall time, command).
+# strength per round of the sequential design, runs, wall time, command).
 #
 # usage: bench/loop_validation.sh   (CASES="none surface_energy=0.008 ..." BIN=target/release/tribospread
 #                                    OUT=folder for set-up, emulator and reports; a case whose
 #                                    report OUT already holds is read back, not rerun)
-# Cost, one core: ≈ 70 DEM runs of a few seconds for the first case, 6 per further case.
+# Cost, one core: ≈ 70 DEM runs of under a minute for the first case, 6 to 12 per further case.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -64,7 +65,7 @@ for c in $CASES; do
     "$BIN" loop "${LOOP_ARGS[@]}" --synthetic "$c" >"$OUT/$tag.json" 2>"$OUT/$tag.err"; then
     failed=1
     echo "case $c: $(tail -n 1 "$OUT/$tag.err")" >&2
-    echo "| $c | FAILED: $(tail -n 1 "$OUT/$tag.err") | | | | | | | | |"
+    echo "| $c | FAILED: $(tail -n 1 "$OUT/$tag.err") | | | | | | | | | |"
     continue
   fi
   cmd="tribospread loop ${LOOP_ARGS[*]} --synthetic $c"
@@ -105,7 +106,10 @@ if chk:
 else:
     at = "– (nothing chosen, no confirmation)"
 runs = f'{e["runs_computed"] + r["seeds"]} computed, {e["runs_reused"]} reused'
-print(f'| {truth} | {named} | {fit} | {ci} | {inside} | {r["chi2_before"]:.2f} → {r["chi2_after"]:.2f} | {at} | {runs} | {float(wall):.0f} | `{cmd}` |')
+# the sequential design: the strength confirmed in each round (round 0 first), and whether it held
+rounds = e.get("refinement") or []
+seq = " → ".join(f'{g(x["strength"])}{"" if x["confirmed"] else " (not confirmed)"}' for x in rounds) or "–"
+print(f'| {truth} | {named} | {fit} | {ci} | {inside} | {r["chi2_before"]:.2f} → {r["chi2_after"]:.2f} | {at} | {seq} | {runs} | {float(wall):.0f} | `{cmd}` |')
 PY
 done
 exit $failed

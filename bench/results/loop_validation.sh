@@ -14,7 +14,11 @@ echo "of each case are the mean of 3 DEM runs with the hidden effect at the meas
 echo "seed + 1 000 003 + k) plus noise at the stated uncertainties; the emulator (4 candidates × 8"
 echo "strengths × 2 seeds, training seeds from base seed + 2 000 003) is trained once, in the first case,"
 echo "and read back from its folder by the others; the fitted effect is confirmed by 3 fresh DEM runs"
-echo "(base seed + 1 000 000 007 + k). No case sees a DEM run it was trained on. \`shape\` is not a"
+echo "(base seed + 1 000 000 007 + k), and the sequential design (\`--emulator-refine\`, default 2 rounds)"
+echo "adds those runs to the emulator's training, refits and confirms again on new seeds (round k: base"
+echo "seed + 1 000 000 007 + 1000 k + j) until two rounds agree within half a sigma; the table gives the"
+echo "last round, and the strength confirmed in each round. No confirming run is a training run of"
+echo "its round's emulator, and the last round's seeds are none of the loop's emulators'. \`shape\` is not a"
 echo "candidate: the set-up's particles are spheres. \"at the fitted point\": χ² of the data against"
 echo "the emulator's prediction and against the confirming DEM runs, and the largest |z| between the"
 echo "two over the observables. An effect is added only when its confirming DEM runs lower χ² below"
@@ -23,8 +27,8 @@ echo "rejected by that rule is shown in parentheses. Runs: DEM runs this case co
 echo "measurement, the emulator's training where not stored yet, confirmation) and read from the"
 echo "emulator folder; wall s is the case's own (one thread, on a machine shared with other jobs)."
 echo
-echo "| hidden effect | named (right?) | fitted ± 1σ | 95 % interval | truth inside | χ² before → after | at the fitted point: χ² emulator / DEM | DEM runs | wall s | command |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| hidden effect | named (right?) | fitted ± 1σ | 95 % interval | truth inside | χ² before → after | at the fitted point: χ² emulator / DEM | strength per round | DEM runs | wall s | command |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 status=0
 VOUT="${VALIDATION_OUT:-$WORK/validation}"
 CASES="$CASES" BIN="$BIN" OUT="$VOUT" bash "$ROOT/bench/loop_validation.sh" || status=$?

@@ -82,6 +82,12 @@ pub struct Args {
     /// Kernel of the emulator: matern52 or squared_exponential.
     #[arg(long, default_value = "matern52")]
     pub emulator_kernel: String,
+    /// Rounds of the sequential design (`--simulator emulator`): the confirming runs at the
+    /// fitted point join the emulator's training, which is refitted, and the fit is confirmed
+    /// again on fresh seeds, until two rounds agree within half a sigma (0: confirm once;
+    /// each round costs `--seeds` base runs).
+    #[arg(long, default_value_t = tribospread::closure::emulated::DEFAULT_REFINE_ROUNDS)]
+    pub emulator_refine: usize,
     /// Scale of the `spread` simulator (quick, standard, full; default quick, or the
     /// `--scenario` file's own scale, which this flag replaces).
     #[arg(long)]
@@ -368,6 +374,12 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
                 "--emulator-seeds: must be between 1 and 1000",
             ));
         }
+        if args.emulator_refine > tribospread::closure::emulated::MAX_REFINE_ROUNDS {
+            return Err(CliError::input(format!(
+                "--emulator-refine: must be between 0 and {}",
+                tribospread::closure::emulated::MAX_REFINE_ROUNDS
+            )));
+        }
         let kernel = Kernel::from_key(&args.emulator_kernel).ok_or_else(|| {
             CliError::input(format!(
                 "--emulator-kernel: unknown kernel \"{}\" (matern52, squared_exponential)",
@@ -388,6 +400,7 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
             kernel,
             dir: args.emulator.clone(),
             write: print,
+            refine_rounds: args.emulator_refine,
             ..EmulatorOptions::default()
         })
     } else {
@@ -420,7 +433,10 @@ fn run_with(args: &Args, exec: &dyn Executor, print: bool) -> CliResult {
     };
     let planned = synthetic_runs
         + match &eo {
-            Some(eo) => args.seeds * 2 + n_cand * eo.points * eo.seeds_per_point,
+            // the declared runs, the design and, at most, a confirmation per round
+            Some(eo) => {
+                args.seeds * (2 + eo.refine_rounds) + n_cand * eo.points * eo.seeds_per_point
+            }
             None => args.seeds * (2 + n_cand * (args.points + args.refine * args.refine_rounds)),
         };
     let bar = if quiet || !sim.name().starts_with("spread") {

@@ -19,6 +19,14 @@
 //! 6. Admissibility, choice by the information criterion and the confirming rerun are those of
 //!    the direct loop; the rerun runs the base simulator at the fitted strength on n fresh seeds,
 //!    and the report compares emulator and base there, observable by observable.
+//! 7. Sequential design (`refine_rounds` = R, default [`DEFAULT_REFINE_ROUNDS`]): the
+//!    confirming runs are one more design point of their candidate, where the emulator was
+//!    asked to be right; the candidate's GPs are refitted with it, every strength is fitted
+//!    again and the best candidate is confirmed again on new fresh seeds
+//!    ([`confirmation_seed`]). This stops when two successive rounds confirm the same effect
+//!    within half a sigma of each other, when nothing is confirmed, or after R rounds; the
+//!    report is the last round's, with every round in [`EmulatorReport::refinement`]. The
+//!    last round's confirming runs are on seeds no emulator of the loop was trained on.
 //!
 //! `--emulator DIR` keeps the training runs (`training.json`) and the fitted hyperparameters
 //! (`emulator.json`); a later loop reuses every stored run of its plan and the hyperparameters
@@ -33,10 +41,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
 use super::close::{
-    candidate_domains, candidate_row, conclude, select_targets, Concluding, LoopOptions,
-    LoopReport, Scatter,
+    candidate_domains, candidate_row, conclude, select_targets, CandidateRow, Concluding,
+    LoopOptions, LoopReport, Scatter,
 };
-use super::effect::{AngleBound, Effect};
+use super::effect::{AdmissibleRange, AngleBound, Effect};
 use super::emulator::{latin_hypercube_maximin, FitOptions, Gp, Hyper, Kernel, TrainingData};
 use super::fit::{chi2, fit_profile, Criterion};
 use super::measured::MeasuredValue;
@@ -69,6 +77,20 @@ pub fn training_seed(base: u64, ei: u64, i: u64, r: u64, k: u64) -> u64 {
         .wrapping_add((ei * TRAINING_CANDIDATE_STRIDE + i) * r + k)
 }
 
+/// Rounds of the sequential design after the first confirmation, by default.
+pub const DEFAULT_REFINE_ROUNDS: usize = 2;
+
+/// The most rounds of the sequential design: the confirmation seeds of round k lie in
+/// [1 000 000 007 + 1000 k, 1 000 000 007 + 1000 k + n) for n ≤ 1000 seeds.
+pub const MAX_REFINE_ROUNDS: usize = 20;
+
+/// Seed of the `k`-th confirming run of round `round` of the sequential design (round 0: the
+/// first confirmation), above every training seed ([`CONFIRMATION_SEED_OFFSET`]).
+pub fn confirmation_seed(base: u64, round: u64, k: u64) -> u64 {
+    base.wrapping_add(CONFIRMATION_SEED_OFFSET)
+        .wrapping_add(round * 1000 + k)
+}
+
 /// Latin hypercubes drawn per design (the most space-filling one is kept).
 const DESIGN_TRIES: usize = 200;
 
@@ -87,6 +109,9 @@ pub struct EmulatorOptions {
     /// write the folder's files (false on every MPI rank but the first, which all read the
     /// same folder and compute the same emulator).
     pub write: bool,
+    /// rounds of the sequential design after the first confirmation (step 7 of the module
+    /// documentation; 0: confirm once).
+    pub refine_rounds: usize,
 }
 
 impl Default for EmulatorOptions {
@@ -98,6 +123,7 @@ impl Default for EmulatorOptions {
             starts: 8,
             dir: None,
             write: true,
+            refine_rounds: DEFAULT_REFINE_ROUNDS,
         }
     }
 }
@@ -170,11 +196,36 @@ pub struct EmulatorReport {
     /// of the declared and training runs, those read from the emulator folder.
     pub runs_reused: usize,
     pub runs_computed: usize,
+    /// whether the design's emulator (the first round) read its hyperparameters from the
+    /// folder; the rounds of the sequential design refit theirs.
     pub hyperparameters_reused: bool,
     pub dir: Option<String>,
     pub candidates: Vec<EmulatorCandidate>,
-    /// emulator against base at the fitted point of the chosen effect (none chosen: none).
+    /// emulator against base at the fitted point of the chosen effect (none chosen: none);
+    /// with refinement, that of the last round.
     pub check: Option<EmulatorCheck>,
+    /// the rounds of the sequential design, one per confirmation (empty: nothing confirmed).
+    #[serde(default)]
+    pub refinement: Vec<RefineRound>,
+}
+
+/// One round of the sequential design: the candidate confirmed, its strength fitted on that
+/// round's emulator, and the emulator against the fresh base runs there.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RefineRound {
+    pub round: usize,
+    pub effect: Effect,
+    pub strength: f64,
+    pub strength_unit: String,
+    /// 1σ of the fitted strength on that round's emulator.
+    pub sigma: f64,
+    pub ci95: (f64, f64),
+    /// design points of the candidate's emulator in that round (earlier confirmations included).
+    pub design_points: usize,
+    pub chi2_emulator: f64,
+    pub chi2_base: f64,
+    /// whether the confirming runs lowered χ² beyond the seed scatter (the effect added).
+    pub confirmed: bool,
 }
 
 /// A planned base run: the declared model (`effect` none) or a candidate at a strength.
@@ -700,7 +751,7 @@ pub fn close_loop_emulated(
         .map_err(|e| format!("the declared model could not be run: {e}"))?;
     let mut scatter = Scatter::new(n);
     scatter.add(&sd0, n_seeds);
-    let mut points: Vec<Vec<(f64, Vec<f64>, f64)>> = Vec::new();
+    let mut points: Vec<Vec<DesignPoint>> = Vec::new();
     let mut failures: Vec<Vec<(f64, String)>> = Vec::new();
     let mut k = n_seeds;
     for ((e, _, dom), s) in cands.iter().zip(&designs) {
@@ -727,10 +778,222 @@ pub fn close_loop_emulated(
     let sigma = scatter.sigma(&tg.used, n_seeds);
     let s_sim = scatter.sd();
 
-    // one GP per candidate and observable
-    let training: Vec<Option<CandidateTraining>> = cands
+    // the rounds of the sequential design: fit the emulator, fit the strengths on it, choose
+    // and confirm on fresh base runs; the confirming runs become one more design point of
+    // their candidate and the next round refits (module documentation, step 7)
+    let chi2_0 = chi2(m, &sigma, &y0);
+    let crit = Criterion::for_sample(n, 1);
+    let ic_0 = crit.value(chi2_0, 0, n);
+    let mut history: Vec<RefineRound> = Vec::new();
+    let mut confirmation_runs = 0usize;
+    let mut round = 0usize;
+    // whether the design's emulator (round 0) read its hyperparameters; later rounds refit
+    let mut design_hyper_reused = false;
+    let (mut rep, emulators, training, check) = loop {
+        let (training, emulators, hyper_reused) = train_emulators(
+            &cands,
+            &points,
+            obs,
+            &s_sim,
+            eo,
+            stored_hyper.as_ref(),
+            opts.seed,
+            base.name(),
+            round == 0,
+            progress,
+        )?;
+        if round == 0 {
+            design_hyper_reused = hyper_reused;
+        }
+        let rows = fit_rows(
+            &cands, &training, &failures, &emulators, m, &sigma, powder, crit, ic_0,
+        );
+        progress(&format!(
+            "emulator: strengths fitted on the emulator (round {round}); confirming the best candidate on the base simulator"
+        ));
+        // the confirming rerun runs the base simulator on fresh seeds, new ones every round
+        let confirm_seeds: Vec<u64> = (0..n_seeds as u64)
+            .map(|k| confirmation_seed(opts.seed, round as u64, k))
+            .collect();
+        let mut rerun_result: Option<(ModelConfig, Vec<f64>, Vec<f64>)> = None;
+        let mut rerun = |cfg: &ModelConfig| -> Result<Vec<f64>, String> {
+            let reqs: Vec<RunRequest> = confirm_seeds
+                .iter()
+                .map(|&s| RunRequest {
+                    config: cfg.clone(),
+                    seed: s,
+                })
+                .collect();
+            let res = exec.run(base, &reqs);
+            let (y, sd) = mean_sd(&res)?;
+            rerun_result = Some((cfg.clone(), y.clone(), sd));
+            Ok(y)
+        };
+        let c = Concluding {
+            sim_name: format!("emulator of {}", base.name()),
+            declared,
+            targets: &tg,
+            sigma: sigma.clone(),
+            s_sim: s_sim.clone(),
+            y0: y0.clone(),
+            chi2_0,
+            crit,
+            ic_0,
+            rows,
+            runs: plan.len() + confirmation_runs,
+            seeds: n_seeds,
+            seed_scatter_dof: scatter.dof,
+            opts,
+        };
+        let rep = conclude(c, &mut rerun)?;
+        let check = rerun_result.as_ref().and_then(|(cfg, yb, sdb)| {
+            check_point(&emulators, cfg, yb, sdb, obs, m, &sigma, &confirm_seeds)
+        });
+        let Some(ch) = &check else {
+            break (rep, emulators, training, check);
+        };
+        confirmation_runs += n_seeds;
+        let row = rep.candidates.iter().find(|r| r.effect == ch.effect);
+        history.push(RefineRound {
+            round,
+            effect: ch.effect,
+            strength: ch.strength,
+            strength_unit: ch.strength_unit.clone(),
+            sigma: row.map_or(f64::NAN, |r| r.sigma),
+            ci95: row.map_or((f64::NAN, f64::NAN), |r| r.ci95),
+            design_points: training
+                .iter()
+                .zip(&cands)
+                .find(|(_, c)| c.0 == ch.effect)
+                .and_then(|(t, _)| t.as_ref().map(|t| t.strengths.len()))
+                .unwrap_or(0),
+            chi2_emulator: ch.chi2_emulator,
+            chi2_base: ch.chi2_base,
+            confirmed: rep.chosen == Some(ch.effect),
+        });
+        // settled: the same effect again, within half a sigma of the previous round's strength
+        let settled = match history.as_slice() {
+            [.., a, b] => a.effect == b.effect && (b.strength - a.strength).abs() <= 0.5 * b.sigma,
+            _ => false,
+        };
+        if round >= eo.refine_rounds || settled {
+            break (rep, emulators, training, check);
+        }
+        // the confirming runs: one more design point of their candidate
+        if let (Some((cfg, yb, _)), Some(ci)) =
+            (&rerun_result, cands.iter().position(|c| c.0 == ch.effect))
+        {
+            if let Some(es) = cfg.effects.first() {
+                points[ci].push((es.strength, yb.clone(), n_seeds as f64));
+                points[ci].sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
+        }
+        round += 1;
+    };
+    super::close::explain_not_simulated(&mut rep, base);
+    // each candidate's response: the training means and the emulator's band over the domain
+    rep.responses = cands
         .iter()
         .zip(&points)
+        .filter(|(_, pts)| !pts.is_empty())
+        .map(|((e, _, dom), pts)| {
+            let samples: Vec<(f64, Vec<f64>)> = pts.iter().map(|p| (p.0, p.1.clone())).collect();
+            let mut curve = super::close::ResponseCurve::from_samples(*e, obs, &samples);
+            const BAND_POINTS: usize = 61;
+            curve.band = (0..BAND_POINTS)
+                .filter_map(|i| {
+                    let s = dom.0 + (dom.1 - dom.0) * i as f64 / (BAND_POINTS - 1) as f64;
+                    let pred = emulators.predict(*e, s)?;
+                    Some(super::close::BandPoint {
+                        strength: s,
+                        mean: obs
+                            .iter()
+                            .zip(&pred)
+                            .map(|(o, p)| o.to_display(p.0))
+                            .collect(),
+                        sd: obs
+                            .iter()
+                            .zip(&pred)
+                            .map(|(o, p)| o.to_display(p.1.max(0.0).sqrt()))
+                            .collect(),
+                    })
+                })
+                .collect();
+            curve
+        })
+        .collect();
+
+    rep.emulator = Some(EmulatorReport {
+        base_simulator: base.name().into(),
+        kernel: eo.kernel,
+        design: format!(
+            "Latin hypercube of {} strengths per candidate over its search domain, the most space-filling (maximin) of {DESIGN_TRIES}",
+            eo.points
+        ),
+        points_per_candidate: eo.points,
+        seeds_per_point: r,
+        declared_runs: n_seeds,
+        training_runs: plan.len() - n_seeds,
+        confirmation_runs,
+        runs_reused: reused,
+        runs_computed: pending.len() + confirmation_runs,
+        hyperparameters_reused: design_hyper_reused,
+        dir: eo.dir.as_ref().map(|d| d.display().to_string()),
+        candidates: emulators
+            .candidates
+            .iter()
+            .zip(training.iter().flatten())
+            .map(|((e, _, gps), t)| EmulatorCandidate {
+                effect: *e,
+                strength_unit: e.strength_unit().into(),
+                training_strengths: t.strengths.clone(),
+                gps: gps
+                    .iter()
+                    .map(|(o, g)| GpSummary {
+                        observable: *o,
+                        unit: o.display_unit().into(),
+                        length_scale_normalised: g.hyper.length_scales[0],
+                        signal_sd: o.to_display(g.signal_sd()),
+                        noise_sd: o.to_display(g.noise_sd()),
+                        seed_scatter_sd: o.to_display(g.data.noise_floor.sqrt()),
+                        log_marginal_likelihood: g.log_marginal_likelihood,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        check,
+        refinement: history,
+    });
+    Ok((rep, emulators))
+}
+
+/// A candidate with its admissible range and search domain ([`candidate_domains`]).
+type Candidate = (Effect, AdmissibleRange, (f64, f64));
+
+/// A design point of one candidate: strength (SI), mean observables, seeds averaged.
+type DesignPoint = (f64, Vec<f64>, f64);
+
+/// One GP per candidate (with at least 3 design points) and observable: the training data of
+/// `points`, the noise floor the seed scatter `s_sim`, and the hyperparameters read from the
+/// folder when its fingerprint is that of these data, else fitted by maximum marginal
+/// likelihood (and, with `save`, written to the folder). Also returns whether they were read.
+#[allow(clippy::too_many_arguments)]
+fn train_emulators(
+    cands: &[Candidate],
+    points: &[Vec<DesignPoint>],
+    obs: &[Observable],
+    s_sim: &[f64],
+    eo: &EmulatorOptions,
+    stored_hyper: Option<&(String, String, StoredHyper)>,
+    seed: u64,
+    base_name: &str,
+    save: bool,
+    progress: &dyn Fn(&str),
+) -> Result<(Vec<Option<CandidateTraining>>, Emulators, bool), String> {
+    let n = obs.len();
+    let training: Vec<Option<CandidateTraining>> = cands
+        .iter()
+        .zip(points)
         .map(|((e, _, dom), pts)| {
             if pts.len() < 3 {
                 return None;
@@ -757,7 +1020,6 @@ pub fn close_loop_emulated(
         .collect();
     let fp = fingerprint(eo.kernel, &fp_sets);
     let reuse_hyper = stored_hyper
-        .as_ref()
         .filter(|(f, kern, _)| *f == fp && kern == eo.kernel.key())
         .map(|s| &s.2);
     let jobs: Vec<(usize, usize)> = training
@@ -780,7 +1042,7 @@ pub fn close_loop_emulated(
         kernel: eo.kernel,
         starts: eo.starts,
         iterations: 300,
-        seed: opts.seed,
+        seed,
     };
     let fitted: Vec<Result<Gp, String>> = jobs
         .par_iter()
@@ -822,21 +1084,37 @@ pub fn close_loop_emulated(
         }
         emus.push((*e, *dom, list));
     }
-    if let Some(d) = eo.dir.as_ref().filter(|_| eo.write) {
+    if let Some(d) = eo.dir.as_ref().filter(|_| eo.write && save) {
         if reuse_hyper.is_none() {
-            save_hyper(d, base.name(), eo.kernel, &fp, opts.seed, &emus)?;
+            save_hyper(d, base_name, eo.kernel, &fp, seed, &emus)?;
         }
     }
-    let emulators = Emulators { candidates: emus };
+    Ok((
+        training,
+        Emulators { candidates: emus },
+        reuse_hyper.is_some(),
+    ))
+}
 
-    // fit each candidate's strength on its emulator
-    let chi2_0 = chi2(m, &sigma, &y0);
-    let crit = Criterion::for_sample(n, 1);
-    let ic_0 = crit.value(chi2_0, 0, n);
+/// Each candidate's strength fitted on its emulator (step 5 of the module documentation):
+/// the profile of D(s) over the search domain, as a row of the loop's table.
+#[allow(clippy::too_many_arguments)]
+fn fit_rows(
+    cands: &[Candidate],
+    training: &[Option<CandidateTraining>],
+    failures: &[Vec<(f64, String)>],
+    emulators: &Emulators,
+    m: &[f64],
+    sigma: &[f64],
+    powder: &PowderModel,
+    crit: Criterion,
+    ic_0: f64,
+) -> Vec<CandidateRow> {
+    let n = m.len();
     let deviance = |pred: &[(f64, f64)]| -> f64 {
         pred.iter()
             .zip(m)
-            .zip(&sigma)
+            .zip(sigma)
             .map(|(((mu, v), m), s)| {
                 let s2 = s * s;
                 (m - mu) * (m - mu) / (s2 + v) + (1.0 + v / s2).ln()
@@ -844,7 +1122,7 @@ pub fn close_loop_emulated(
             .sum()
     };
     let mut rows = Vec::new();
-    for (((e, adm, dom), t), failed) in cands.iter().zip(&training).zip(&failures) {
+    for (((e, adm, dom), t), failed) in cands.iter().zip(training).zip(failures) {
         let fit = match t {
             None => Err(failed
                 .first()
@@ -859,154 +1137,58 @@ pub fn close_loop_emulated(
             *e, adm, *dom, powder, fit, failed, crit, ic_0, n,
         ));
     }
-    progress("emulator: strengths fitted on the emulator; confirming the best candidate on the base simulator");
+    rows
+}
 
-    // conclude: the confirming rerun runs the base simulator on fresh seeds
-    let confirm_seeds: Vec<u64> = (0..n_seeds as u64)
-        .map(|k| opts.seed.wrapping_add(CONFIRMATION_SEED_OFFSET + k))
-        .collect();
-    let mut check: Option<(ModelConfig, Vec<f64>, Vec<f64>)> = None;
-    let mut rerun = |cfg: &ModelConfig| -> Result<Vec<f64>, String> {
-        let reqs: Vec<RunRequest> = confirm_seeds
-            .iter()
-            .map(|&s| RunRequest {
-                config: cfg.clone(),
-                seed: s,
-            })
-            .collect();
-        let res = exec.run(base, &reqs);
-        let (y, sd) = mean_sd(&res)?;
-        check = Some((cfg.clone(), y.clone(), sd));
-        Ok(y)
-    };
-    let c = Concluding {
-        sim_name: format!("emulator of {}", base.name()),
-        declared,
-        targets: &tg,
-        sigma: sigma.clone(),
-        s_sim,
-        y0,
-        chi2_0,
-        crit,
-        ic_0,
-        rows,
-        runs: plan.len(),
-        seeds: n_seeds,
-        seed_scatter_dof: scatter.dof,
-        opts,
-    };
-    let mut rep = conclude(c, &mut rerun)?;
-    super::close::explain_not_simulated(&mut rep, base);
-    // each candidate's response: the training means and the emulator's band over the domain
-    rep.responses = cands
+/// Emulator against the base runs `yb` (mean, sd of one run `sdb`) of the configuration
+/// `cfg` at the fitted point, observable by observable, with both χ² against the measured
+/// values `m`. None when `cfg` adds no effect or its effect has no emulator.
+#[allow(clippy::too_many_arguments)]
+fn check_point(
+    emulators: &Emulators,
+    cfg: &ModelConfig,
+    yb: &[f64],
+    sdb: &[f64],
+    obs: &[Observable],
+    m: &[f64],
+    sigma: &[f64],
+    seeds: &[u64],
+) -> Option<EmulatorCheck> {
+    let es = cfg.effects.first().copied()?;
+    let pred = emulators.predict(es.effect, es.strength)?;
+    let n_seeds = seeds.len().max(1) as f64;
+    let rows: Vec<CheckRow> = obs
         .iter()
-        .zip(&points)
-        .filter(|(_, pts)| !pts.is_empty())
-        .map(|((e, _, dom), pts)| {
-            let samples: Vec<(f64, Vec<f64>)> = pts.iter().map(|p| (p.0, p.1.clone())).collect();
-            let mut curve = super::close::ResponseCurve::from_samples(*e, obs, &samples);
-            const BAND_POINTS: usize = 61;
-            curve.band = (0..BAND_POINTS)
-                .filter_map(|i| {
-                    let s = dom.0 + (dom.1 - dom.0) * i as f64 / (BAND_POINTS - 1) as f64;
-                    let pred = emulators.predict(*e, s)?;
-                    Some(super::close::BandPoint {
-                        strength: s,
-                        mean: obs
-                            .iter()
-                            .zip(&pred)
-                            .map(|(o, p)| o.to_display(p.0))
-                            .collect(),
-                        sd: obs
-                            .iter()
-                            .zip(&pred)
-                            .map(|(o, p)| o.to_display(p.1.max(0.0).sqrt()))
-                            .collect(),
-                    })
-                })
-                .collect();
-            curve
+        .enumerate()
+        .map(|(j, &o)| {
+            let (mu, v) = pred[j];
+            let sm = sdb[j] / n_seeds.sqrt();
+            let den = (v + sm * sm).sqrt();
+            CheckRow {
+                observable: o,
+                unit: o.display_unit().into(),
+                emulator_mean: o.to_display(mu),
+                emulator_sd: o.to_display(v.sqrt()),
+                base_mean: o.to_display(yb[j]),
+                base_sd_of_mean: o.to_display(sm),
+                z: if den > 0.0 { (yb[j] - mu) / den } else { 0.0 },
+            }
         })
         .collect();
-
-    let check = check.and_then(|(cfg, yb, sdb)| {
-        let es = cfg.effects.first().copied()?;
-        let pred = emulators.predict(es.effect, es.strength)?;
-        let rows: Vec<CheckRow> = obs
+    Some(EmulatorCheck {
+        effect: es.effect,
+        strength: es.strength,
+        strength_unit: es.effect.strength_unit().into(),
+        seeds: seeds.to_vec(),
+        observables: rows,
+        chi2_emulator: pred
             .iter()
-            .enumerate()
-            .map(|(j, &o)| {
-                let (mu, v) = pred[j];
-                let sm = sdb[j] / (n_seeds as f64).sqrt();
-                let den = (v + sm * sm).sqrt();
-                CheckRow {
-                    observable: o,
-                    unit: o.display_unit().into(),
-                    emulator_mean: o.to_display(mu),
-                    emulator_sd: o.to_display(v.sqrt()),
-                    base_mean: o.to_display(yb[j]),
-                    base_sd_of_mean: o.to_display(sm),
-                    z: if den > 0.0 { (yb[j] - mu) / den } else { 0.0 },
-                }
-            })
-            .collect();
-        Some(EmulatorCheck {
-            effect: es.effect,
-            strength: es.strength,
-            strength_unit: es.effect.strength_unit().into(),
-            seeds: confirm_seeds.clone(),
-            observables: rows,
-            chi2_emulator: pred
-                .iter()
-                .zip(m)
-                .zip(&sigma)
-                .map(|(((mu, v), m), s)| (m - mu) * (m - mu) / (s * s + v))
-                .sum(),
-            chi2_base: chi2(m, &sigma, &yb),
-        })
-    });
-    let confirmation_runs = if check.is_some() { n_seeds } else { 0 };
-    rep.emulator = Some(EmulatorReport {
-        base_simulator: base.name().into(),
-        kernel: eo.kernel,
-        design: format!(
-            "Latin hypercube of {} strengths per candidate over its search domain, the most space-filling (maximin) of {DESIGN_TRIES}",
-            eo.points
-        ),
-        points_per_candidate: eo.points,
-        seeds_per_point: r,
-        declared_runs: n_seeds,
-        training_runs: plan.len() - n_seeds,
-        confirmation_runs,
-        runs_reused: reused,
-        runs_computed: pending.len() + confirmation_runs,
-        hyperparameters_reused: reuse_hyper.is_some(),
-        dir: eo.dir.as_ref().map(|d| d.display().to_string()),
-        candidates: emulators
-            .candidates
-            .iter()
-            .zip(training.iter().flatten())
-            .map(|((e, _, gps), t)| EmulatorCandidate {
-                effect: *e,
-                strength_unit: e.strength_unit().into(),
-                training_strengths: t.strengths.clone(),
-                gps: gps
-                    .iter()
-                    .map(|(o, g)| GpSummary {
-                        observable: *o,
-                        unit: o.display_unit().into(),
-                        length_scale_normalised: g.hyper.length_scales[0],
-                        signal_sd: o.to_display(g.signal_sd()),
-                        noise_sd: o.to_display(g.noise_sd()),
-                        seed_scatter_sd: o.to_display(g.data.noise_floor.sqrt()),
-                        log_marginal_likelihood: g.log_marginal_likelihood,
-                    })
-                    .collect(),
-            })
-            .collect(),
-        check,
-    });
-    Ok((rep, emulators))
+            .zip(m)
+            .zip(sigma)
+            .map(|(((mu, v), m), s)| (m - mu) * (m - mu) / (s * s + v))
+            .sum(),
+        chi2_base: chi2(m, sigma, yb),
+    })
 }
 
 #[cfg(test)]
@@ -1047,6 +1229,21 @@ mod tests {
         let ranges = [declared, measured, training, confirmation];
         for w in ranges.windows(2) {
             assert!(w[0].1 <= w[1].0, "{:?} overlaps {:?}", w[0], w[1]);
+        }
+        // round 0 of the sequential design is the first confirmation; the rounds' seeds are
+        // disjoint up to the most rounds the command line admits
+        assert_eq!(confirmation_seed(base, 0, 0), confirmation.0);
+        let mut rounds = std::collections::BTreeSet::new();
+        for round in 0..=MAX_REFINE_ROUNDS as u64 {
+            for k in [0, n - 1] {
+                let s = confirmation_seed(base, round, k);
+                assert!(
+                    s >= confirmation.0,
+                    "round {round} seed {s} below the confirmation range"
+                );
+                assert!(rounds.insert(s), "round {round} seed {s} repeats");
+            }
+            assert!(confirmation_seed(base, round, n - 1) < confirmation_seed(base, round + 1, 0));
         }
         // one seed per run inside the training range
         let mut seen = std::collections::BTreeSet::new();
@@ -1135,6 +1332,93 @@ mod tests {
             assert_eq!(c1.fitted.to_bits(), c2.fitted.to_bits());
         }
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The sequential design: each round's confirming runs are one more design point of the
+    /// confirmed candidate, every round confirms on seeds of its own, the report's check is the
+    /// last round's, the run count adds one confirmation per round, and with no refinement the
+    /// loop is its own first round to the last bit.
+    #[test]
+    fn the_sequential_design_adds_each_confirmation_to_the_training() {
+        let sim = Surrogate::default();
+        let declared = ModelConfig::declared(PowderModel::prep());
+        let hidden = EffectStrength {
+            effect: Effect::Friction,
+            strength: 0.4,
+        };
+        let targets =
+            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
+                .unwrap();
+        let opts = LoopOptions {
+            seeds: 3,
+            seed: 1,
+            candidates: vec![Effect::Friction, Effect::SurfaceEnergy],
+            ..LoopOptions::default()
+        };
+        let run = |rounds: usize| {
+            let eo = EmulatorOptions {
+                points: 4,
+                refine_rounds: rounds,
+                ..EmulatorOptions::default()
+            };
+            close_loop_emulated(
+                &sim,
+                &SerialExecutor,
+                &declared,
+                &targets,
+                None,
+                &opts,
+                &eo,
+                &|_: &str| {},
+            )
+            .unwrap()
+            .0
+        };
+        let (once, refined) = (run(0), run(4));
+        let (e0, e1) = (once.emulator.unwrap(), refined.emulator.unwrap());
+        assert_eq!(e0.refinement.len(), 1, "{}", once.verdict);
+        assert!(e1.refinement.len() >= 2, "{:?}", e1.refinement);
+        assert!(e1.refinement.len() <= 5);
+        // with no refinement the loop is the refined loop's first round
+        let (a, b) = (&e0.refinement[0], &e1.refinement[0]);
+        assert_eq!(a.strength.to_bits(), b.strength.to_bits());
+        assert_eq!(a.chi2_base.to_bits(), b.chi2_base.to_bits());
+        // a round's confirmation is one more design point of its candidate in the next round
+        let mut seeds = std::collections::BTreeSet::new();
+        for w in e1.refinement.windows(2) {
+            if w[0].effect == w[1].effect {
+                assert_eq!(w[1].design_points, w[0].design_points + 1, "{w:?}");
+            }
+        }
+        let last = e1.refinement.last().unwrap();
+        let check = e1.check.as_ref().unwrap();
+        assert_eq!(check.strength.to_bits(), last.strength.to_bits());
+        let want: Vec<u64> = (0..3)
+            .map(|k| confirmation_seed(1, last.round as u64, k))
+            .collect();
+        assert_eq!(check.seeds, want);
+        for r in &e1.refinement {
+            for k in 0..3 {
+                assert!(seeds.insert(confirmation_seed(1, r.round as u64, k)));
+            }
+        }
+        // it stopped for a reason: the last round, or two rounds within half a sigma
+        let n = e1.refinement.len();
+        let settled = n >= 2 && {
+            let (p, q) = (&e1.refinement[n - 2], &e1.refinement[n - 1]);
+            p.effect == q.effect && (q.strength - p.strength).abs() <= 0.5 * q.sigma
+        };
+        assert!(settled || last.round == 4, "{:?}", e1.refinement);
+        assert_eq!(e1.confirmation_runs, 3 * n);
+        assert_eq!(refined.runs, e1.declared_runs + e1.training_runs + 3 * n);
+        assert_eq!(once.runs, e0.declared_runs + e0.training_runs + 3);
+        // the refined emulator of the confirmed candidate holds the extra design points
+        let cand = e1
+            .candidates
+            .iter()
+            .find(|c| c.effect == last.effect)
+            .unwrap();
+        assert_eq!(cand.training_strengths.len(), last.design_points);
     }
 
     /// The predictive variance enters χ²: the candidate's χ² at its fitted strength is

@@ -339,6 +339,33 @@ fn emulator_section(s: &mut String, e: &super::emulated::EmulatorReport) {
             );
         }
     }
+    if e.refinement.len() > 1 {
+        let _ = writeln!(
+            s,
+            "\nSequential design: each round's confirming runs join the emulator's training of their candidate, which is refitted and confirmed again on fresh seeds.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| round | effect | design points | fitted ± 1σ | 95 % interval | χ² emulator | χ² base | confirmed |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+        for r in &e.refinement {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} ± {} | {} – {} | {:.2} | {:.2} | {} |",
+                r.round,
+                r.effect,
+                r.design_points,
+                strength(r.strength, &r.strength_unit),
+                strength(r.sigma, &r.strength_unit),
+                strength(r.ci95.0, &r.strength_unit),
+                strength(r.ci95.1, &r.strength_unit),
+                r.chi2_emulator,
+                r.chi2_base,
+                if r.confirmed { "yes" } else { "no" }
+            );
+        }
+    }
     match &e.check {
         Some(c) => {
             let _ = writeln!(

@@ -108,7 +108,12 @@ else:
 runs = f'{e["runs_computed"] + r["seeds"]} computed, {e["runs_reused"]} reused'
 # the sequential design: the strength confirmed in each round (round 0 first), and whether it held
 rounds = e.get("refinement") or []
-seq = " → ".join(f'{g(x["strength"])}{"" if x["confirmed"] else " (not confirmed)"}' for x in rounds) or "–"
+shown = e.get("reported_round")
+def rnd(x):
+    v = f'{x["effect"] if x["effect"] != (rounds[0]["effect"] if rounds else None) else ""} {g(x["strength"])}'.strip()
+    v += "" if x["confirmed"] else " (not confirmed)"
+    return f"**{v}**" if x["round"] == shown else v
+seq = " → ".join(rnd(x) for x in rounds) or "–"
 print(f'| {truth} | {named} | {fit} | {ci} | {inside} | {r["chi2_before"]:.2f} → {r["chi2_after"]:.2f} | {at} | {seq} | {runs} | {float(wall):.0f} | `{cmd}` |')
 PY
 done

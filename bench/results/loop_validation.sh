@@ -17,7 +17,7 @@ echo "and read back from its folder by the others; the fitted effect is confirme
 echo "(base seed + 1 000 000 007 + k), and the sequential design (\`--emulator-refine\`, default 2 rounds)"
 echo "adds those runs to the emulator's training, refits and confirms again on new seeds (round k: base"
 echo "seed + 1 000 000 007 + 1000 k + j) until two rounds agree within half a sigma; the table gives the"
-echo "last round, and the strength confirmed in each round. No confirming run is a training run of"
+echo "confirmed round closest to the data on its DEM runs, and the strength of each round (the reported one in bold, another effect by name). No confirming run is a training run of"
 echo "its round's emulator, and the last round's seeds are none of the loop's emulators'. \`shape\` is not a"
 echo "candidate: the set-up's particles are spheres. \"at the fitted point\": χ² of the data against"
 echo "the emulator's prediction and against the confirming DEM runs, and the largest |z| between the"

@@ -24,9 +24,12 @@
 //!    asked to be right; the candidate's GPs are refitted with it, every strength is fitted
 //!    again and the best candidate is confirmed again on new fresh seeds
 //!    ([`confirmation_seed`]). This stops when two successive rounds confirm the same effect
-//!    within half a sigma of each other, when nothing is confirmed, or after R rounds; the
-//!    report is the last round's, with every round in [`EmulatorReport::refinement`]. The
-//!    last round's confirming runs are on seeds no emulator of the loop was trained on.
+//!    within half a sigma of each other, when nothing is chosen, or after R rounds. The
+//!    emulator proposes and the base runs judge: the report is that of the confirmed round
+//!    whose base runs come closest to the data (lowest χ² on them; without a confirmed round,
+//!    the first), with every round in [`EmulatorReport::refinement`] and the one reported in
+//!    [`EmulatorReport::reported_round`]. A round's confirming runs are on seeds that round's
+//!    emulator was not trained on.
 //!
 //! `--emulator DIR` keeps the training runs (`training.json`) and the fitted hyperparameters
 //! (`emulator.json`); a later loop reuses every stored run of its plan and the hyperparameters
@@ -207,6 +210,10 @@ pub struct EmulatorReport {
     /// the rounds of the sequential design, one per confirmation (empty: nothing confirmed).
     #[serde(default)]
     pub refinement: Vec<RefineRound>,
+    /// the round whose fit, confirmation and emulator the report gives (module documentation,
+    /// step 7); none without a confirmation.
+    #[serde(default)]
+    pub reported_round: Option<usize>,
 }
 
 /// One round of the sequential design: the candidate confirmed, its strength fitted on that
@@ -789,7 +796,10 @@ pub fn close_loop_emulated(
     let mut round = 0usize;
     // whether the design's emulator (round 0) read its hyperparameters; later rounds refit
     let mut design_hyper_reused = false;
-    let (mut rep, emulators, training, check) = loop {
+    // the round reported: the confirmed round whose base runs are closest to the data (lowest
+    // χ² on the base runs); without one, the first round
+    let mut best: Option<Round> = None;
+    loop {
         let (training, emulators, hyper_reused) = train_emulators(
             &cands,
             &points,
@@ -808,8 +818,23 @@ pub fn close_loop_emulated(
         let rows = fit_rows(
             &cands, &training, &failures, &emulators, m, &sigma, powder, crit, ic_0,
         );
+        let fits: Vec<String> = rows
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} {:.4e} {} (chi2 {:.2}, {} {:+.2})",
+                    r.effect,
+                    r.fitted,
+                    r.strength_unit,
+                    r.chi2,
+                    crit.name(),
+                    r.delta_ic
+                )
+            })
+            .collect();
         progress(&format!(
-            "emulator: strengths fitted on the emulator (round {round}); confirming the best candidate on the base simulator"
+            "emulator: round {round}, strengths fitted on the emulator: {}; declared chi2 {chi2_0:.2}; confirming the best candidate on the base simulator",
+            fits.join(", ")
         ));
         // the confirming rerun runs the base simulator on fresh seeds, new ones every round
         let confirm_seeds: Vec<u64> = (0..n_seeds as u64)
@@ -850,7 +875,18 @@ pub fn close_loop_emulated(
             check_point(&emulators, cfg, yb, sdb, obs, m, &sigma, &confirm_seeds)
         });
         let Some(ch) = &check else {
-            break (rep, emulators, training, check);
+            // nothing chosen, so nothing confirmed: the rounds end
+            if best.is_none() {
+                best = Some(Round {
+                    rep,
+                    emulators,
+                    training,
+                    check,
+                    points: points.clone(),
+                    round,
+                });
+            }
+            break;
         };
         confirmation_runs += n_seeds;
         let row = rep.candidates.iter().find(|r| r.effect == ch.effect);
@@ -876,20 +912,55 @@ pub fn close_loop_emulated(
             [.., a, b] => a.effect == b.effect && (b.strength - a.strength).abs() <= 0.5 * b.sigma,
             _ => false,
         };
-        if round >= eo.refine_rounds || settled {
-            break (rep, emulators, training, check);
+        let confirmed = rep.chosen == Some(ch.effect);
+        let chi2_base = ch.chi2_base;
+        let better = match &best {
+            None => true,
+            Some(b) => {
+                let b_confirmed = b.rep.chosen.is_some();
+                let b_chi2 = b.check.as_ref().map_or(f64::INFINITY, |c| c.chi2_base);
+                confirmed && (!b_confirmed || chi2_base < b_chi2)
+            }
+        };
+        let stop = round >= eo.refine_rounds || settled;
+        let next_point = rerun_result
+            .as_ref()
+            .zip(cands.iter().position(|c| c.0 == ch.effect))
+            .and_then(|((cfg, yb, _), ci)| {
+                cfg.effects
+                    .first()
+                    .map(|es| (ci, (es.strength, yb.clone(), n_seeds as f64)))
+            });
+        if better {
+            best = Some(Round {
+                rep,
+                emulators,
+                training,
+                check,
+                points: points.clone(),
+                round,
+            });
+        }
+        if stop {
+            break;
         }
         // the confirming runs: one more design point of their candidate
-        if let (Some((cfg, yb, _)), Some(ci)) =
-            (&rerun_result, cands.iter().position(|c| c.0 == ch.effect))
-        {
-            if let Some(es) = cfg.effects.first() {
-                points[ci].push((es.strength, yb.clone(), n_seeds as f64));
-                points[ci].sort_by(|a, b| a.0.total_cmp(&b.0));
-            }
+        if let Some((ci, pt)) = next_point {
+            points[ci].push(pt);
+            points[ci].sort_by(|a, b| a.0.total_cmp(&b.0));
         }
         round += 1;
-    };
+    }
+    let Round {
+        mut rep,
+        emulators,
+        training,
+        check,
+        points,
+        round: reported_round,
+    } = best.ok_or("the loop on the emulator ran no round")?;
+    // every round's confirming runs count, whichever round is reported
+    rep.runs = plan.len() + confirmation_runs;
     super::close::explain_not_simulated(&mut rep, base);
     // each candidate's response: the training means and the emulator's band over the domain
     rep.responses = cands
@@ -962,9 +1033,20 @@ pub fn close_loop_emulated(
             })
             .collect(),
         check,
+        reported_round: (!history.is_empty()).then_some(reported_round),
         refinement: history,
     });
     Ok((rep, emulators))
+}
+
+/// One round of the sequential design as the report would give it.
+struct Round {
+    rep: LoopReport,
+    emulators: Emulators,
+    training: Vec<Option<CandidateTraining>>,
+    check: Option<EmulatorCheck>,
+    points: Vec<Vec<DesignPoint>>,
+    round: usize,
 }
 
 /// A candidate with its admissible range and search domain ([`candidate_domains`]).
@@ -1335,9 +1417,10 @@ mod tests {
     }
 
     /// The sequential design: each round's confirming runs are one more design point of the
-    /// confirmed candidate, every round confirms on seeds of its own, the report's check is the
-    /// last round's, the run count adds one confirmation per round, and with no refinement the
-    /// loop is its own first round to the last bit.
+    /// confirmed candidate, every round confirms on seeds of its own, the report is that of the
+    /// confirmed round with the lowest χ² on its base runs, the run count adds one
+    /// confirmation per round, and with no refinement the loop is its own first round to the
+    /// last bit.
     #[test]
     fn the_sequential_design_adds_each_confirmation_to_the_training() {
         let sim = Surrogate::default();
@@ -1391,10 +1474,22 @@ mod tests {
             }
         }
         let last = e1.refinement.last().unwrap();
+        let shown = &e1.refinement[e1.reported_round.unwrap()];
+        assert!(shown.confirmed);
+        for r in e1.refinement.iter().filter(|r| r.confirmed) {
+            assert!(shown.chi2_base <= r.chi2_base, "{:?}", e1.refinement);
+        }
         let check = e1.check.as_ref().unwrap();
-        assert_eq!(check.strength.to_bits(), last.strength.to_bits());
+        assert_eq!(check.strength.to_bits(), shown.strength.to_bits());
+        assert_eq!(check.chi2_base.to_bits(), shown.chi2_base.to_bits());
+        let fitted = refined
+            .candidates
+            .iter()
+            .find(|c| c.effect == shown.effect)
+            .unwrap();
+        assert_eq!(fitted.fitted.to_bits(), shown.strength.to_bits());
         let want: Vec<u64> = (0..3)
-            .map(|k| confirmation_seed(1, last.round as u64, k))
+            .map(|k| confirmation_seed(1, shown.round as u64, k))
             .collect();
         assert_eq!(check.seeds, want);
         for r in &e1.refinement {
@@ -1412,13 +1507,13 @@ mod tests {
         assert_eq!(e1.confirmation_runs, 3 * n);
         assert_eq!(refined.runs, e1.declared_runs + e1.training_runs + 3 * n);
         assert_eq!(once.runs, e0.declared_runs + e0.training_runs + 3);
-        // the refined emulator of the confirmed candidate holds the extra design points
+        // the reported round's emulator of its candidate holds that round's design points
         let cand = e1
             .candidates
             .iter()
-            .find(|c| c.effect == last.effect)
+            .find(|c| c.effect == shown.effect)
             .unwrap();
-        assert_eq!(cand.training_strengths.len(), last.design_points);
+        assert_eq!(cand.training_strengths.len(), shown.design_points);
     }
 
     /// The predictive variance enters χ²: the candidate's χ² at its fitted strength is

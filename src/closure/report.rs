@@ -342,7 +342,7 @@ fn emulator_section(s: &mut String, e: &super::emulated::EmulatorReport) {
     if e.refinement.len() > 1 {
         let _ = writeln!(
             s,
-            "\nSequential design: each round's confirming runs join the emulator's training of their candidate, which is refitted and confirmed again on fresh seeds.\n"
+            "\nSequential design: each round's confirming runs join the emulator's training of their candidate, which is refitted and confirmed again on fresh seeds; the report gives the confirmed round closest to the data on its base runs.\n"
         );
         let _ = writeln!(
             s,
@@ -350,9 +350,14 @@ fn emulator_section(s: &mut String, e: &super::emulated::EmulatorReport) {
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
         for r in &e.refinement {
+            let shown = if e.reported_round == Some(r.round) {
+                " (reported)"
+            } else {
+                ""
+            };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} ± {} | {} – {} | {:.2} | {:.2} | {} |",
+                "| {}{shown} | {} | {} | {} ± {} | {} – {} | {:.2} | {:.2} | {} |",
                 r.round,
                 r.effect,
                 r.design_points,
@@ -362,7 +367,7 @@ fn emulator_section(s: &mut String, e: &super::emulated::EmulatorReport) {
                 strength(r.ci95.1, &r.strength_unit),
                 r.chi2_emulator,
                 r.chi2_base,
-                if r.confirmed { "yes" } else { "no" }
+                if r.confirmed { "yes" } else { "no" },
             );
         }
     }

@@ -1280,6 +1280,31 @@ mod tests {
     use crate::closure::synthetic::synthetic_measurements;
     use crate::closure::{EffectStrength, Surrogate};
 
+    /// PREP declared, and `seeds` synthetic measurements from base seed `seed` of `sim` with
+    /// a hidden friction of 0.4.
+    fn hidden_friction(
+        sim: &dyn Simulator,
+        seeds: usize,
+        seed: u64,
+    ) -> (ModelConfig, Vec<MeasuredValue>) {
+        let declared = ModelConfig::declared(PowderModel::prep());
+        let hidden = EffectStrength {
+            effect: Effect::Friction,
+            strength: 0.4,
+        };
+        let targets = synthetic_measurements(
+            sim,
+            &SerialExecutor,
+            &declared,
+            Some(hidden),
+            None,
+            seeds,
+            seed,
+        )
+        .unwrap();
+        (declared, targets)
+    }
+
     fn scratch(tag: &str) -> PathBuf {
         let d =
             std::env::temp_dir().join(format!("tribospread-emulated-{tag}-{}", std::process::id()));
@@ -1343,14 +1368,7 @@ mod tests {
     #[test]
     fn save_and_load_give_identical_predictions() {
         let sim = Surrogate::default();
-        let declared = ModelConfig::declared(PowderModel::prep());
-        let hidden = EffectStrength {
-            effect: Effect::Friction,
-            strength: 0.4,
-        };
-        let targets =
-            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 2, 5)
-                .unwrap();
+        let (declared, targets) = hidden_friction(&sim, 2, 5);
         let opts = LoopOptions {
             seeds: 2,
             seed: 5,
@@ -1424,14 +1442,7 @@ mod tests {
     #[test]
     fn the_sequential_design_adds_each_confirmation_to_the_training() {
         let sim = Surrogate::default();
-        let declared = ModelConfig::declared(PowderModel::prep());
-        let hidden = EffectStrength {
-            effect: Effect::Friction,
-            strength: 0.4,
-        };
-        let targets =
-            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
-                .unwrap();
+        let (declared, targets) = hidden_friction(&sim, 3, 1);
         let opts = LoopOptions {
             seeds: 3,
             seed: 1,
@@ -1522,14 +1533,7 @@ mod tests {
     #[test]
     fn the_predictive_variance_enters_chi2() {
         let sim = Surrogate::default();
-        let declared = ModelConfig::declared(PowderModel::prep());
-        let hidden = EffectStrength {
-            effect: Effect::Friction,
-            strength: 0.4,
-        };
-        let targets =
-            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
-                .unwrap();
+        let (declared, targets) = hidden_friction(&sim, 3, 1);
         let opts = LoopOptions {
             candidates: vec![Effect::Friction],
             ..LoopOptions::default()
@@ -1593,14 +1597,7 @@ mod tests {
     #[test]
     fn failed_training_runs_are_dropped_and_named() {
         let sim = Failing(Surrogate::default());
-        let declared = ModelConfig::declared(PowderModel::prep());
-        let hidden = EffectStrength {
-            effect: Effect::Friction,
-            strength: 0.4,
-        };
-        let targets =
-            synthetic_measurements(&sim, &SerialExecutor, &declared, Some(hidden), None, 3, 1)
-                .unwrap();
+        let (declared, targets) = hidden_friction(&sim, 3, 1);
         let opts = LoopOptions {
             candidates: vec![Effect::Friction, Effect::Shape],
             ..LoopOptions::default()

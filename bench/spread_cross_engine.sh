@@ -71,49 +71,21 @@ for run in $runs; do
 done
 echo "$runs" >"$OUT/runs"
 
-python3 - "$OUT" "$steps" "$spheres" "$SCN" <<'PY'
-import json, sys
+python3 - "$OUT" "$steps" "$spheres" "$SCN" "$ROOT/bench" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[5])
+from measure_rows import ROWS, SHAPE_ROWS, load, table, unavailable
 out, steps, spheres, scn = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 runs = open(f"{out}/runs").read().split()
 names = {"ours": "tribospread (1 run)", "lammps_np1": "LAMMPS 1 rank", "lammps_np2": "LAMMPS 2 ranks",
          "liggghts_np1": "LIGGGHTS 1 rank", "liggghts_np2": "LIGGGHTS 2 ranks"}
-m = {r: json.load(open(f"{out}/{r}.measure.json")) for r in runs}
+m = load(out, runs)
 walls = dict(l.split() for l in open(f"{out}/walls"))
-def get(v, path):
-    for k in path.split("."):
-        v = v.get(k) if isinstance(v, dict) else None
-    return v
-rows = [
-    ("packing density [%]", "packing_density_pct"),
-    ("packing density sd over sub-windows [%]", "packing_density_sd_pct"),
-    ("Sa [um]", "sa_um"),
-    ("pore area fraction [-]", "pore_area_fraction"),
-    ("bed mass, passed under the blade [mg]", "mass_balance.bed_mg"),
-    ("pile mass [mg]", "mass_balance.pile_mg"),
-    ("lost mass [mg]", "mass_balance.lost_mg"),
-    ("mass flow per bin mean [ug]", "mass_flow_mean_ug"),
-    ("mass flow per bin sd [ug]", "mass_flow_sd_ug"),
-    ("contact force mean RoI-f [uN]", "contact_force_mean_uN"),
-    ("F_c-90 RoI-f [uN]", "fc90_uN"),
-    ("r(F_c-90, mass flow) [-]", "fc90_mass_flow_correlation"),
-    ("avalanche angle [deg]", "avalanche_angle_deg"),
-    ("settled pile angle [deg]", "settled_pile_angle_deg"),
-    ("agglomerates [-]", "agglomerates"),
-    ("multi-sphere bodies in the bed [-]", "bed_orientation.multi_sphere_bodies"),
-    ("bed order parameter of the long axes along x [-]", "bed_orientation.order_x"),
-    ("regime fraction alignment [-]", "regime_fractions.alignment"),
-    ("regime fraction rotation [-]", "regime_fractions.rotation"),
-    ("regime fraction deposition [-]", "regime_fractions.deposition"),
-]
-fmt = lambda v: "n/a" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 bodies = m["ours"]["mass_balance"]["inserted"]
 what = f"{spheres} spheres" if bodies == spheres else f"{bodies} bodies ({spheres} spheres; multi-sphere clumps as LAMMPS `fix rigid/small` bodies)"
 print(f"Scenario `{scn.split('/')[-1]}`: {what}, {steps} steps (settle, spread, relax).")
 print()
-print("| observable | " + " | ".join(names[r] for r in runs) + " |")
-print("|---|" + "---:|" * len(runs))
-for label, key in rows:
-    print(f"| {label} | " + " | ".join(fmt(get(m[r], key)) for r in runs) + " |")
+table(m, runs, names, ROWS + SHAPE_ROWS)
 print("| wall time of the run [s] | " + " | ".join(f"{float(walls[r]):.2f}" for r in runs) + " |")
 print("| particle-steps/s | " + " | ".join(f"{spheres * steps / float(walls[r]):.3e}" for r in runs) + " |")
 import glob, os
@@ -123,8 +95,5 @@ for f in sorted(glob.glob(f"{out}/*.refused")):
     why = why.replace(os.getcwd() + "/", "")
     print()
     print(f"{engine}: not run; the export refuses the set-up: {why}")
-un = {r: m[r].get("unavailable") for r in runs if m[r].get("unavailable")}
-if un:
-    print()
-    print(f"Unavailable from the dumps: {un}")
+unavailable(m, runs)
 PY

@@ -57,41 +57,18 @@ for run in ours liggghts_np1 liggghts_np2; do
   "$BIN" measure "$OUT/$run" --scenario "$SCN" --json >"$OUT/$run.measure.json"
 done
 
-python3 - "$OUT" "$steps" "$spheres" "$SCN" <<'PY'
-import json, sys
+python3 - "$OUT" "$steps" "$spheres" "$SCN" "$ROOT/bench" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[5])
+from measure_rows import ROWS, load, table, unavailable
 out, steps, spheres, scn = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 runs = ["ours", "liggghts_np1", "liggghts_np2"]
 names = {"ours": "tribospread", "liggghts_np1": "LIGGGHTS 1 rank", "liggghts_np2": "LIGGGHTS 2 ranks"}
-m = {r: json.load(open(f"{out}/{r}.measure.json")) for r in runs}
+m = load(out, runs)
 walls = dict(l.split() for l in open(f"{out}/walls"))
-def get(v, path):
-    for k in path.split("."):
-        v = v.get(k) if isinstance(v, dict) else None
-    return v
-rows = [
-    ("packing density [%]", "packing_density_pct"),
-    ("packing density sd over sub-windows [%]", "packing_density_sd_pct"),
-    ("Sa [um]", "sa_um"),
-    ("pore area fraction [-]", "pore_area_fraction"),
-    ("bed mass, passed under the blade [mg]", "mass_balance.bed_mg"),
-    ("pile mass [mg]", "mass_balance.pile_mg"),
-    ("lost mass [mg]", "mass_balance.lost_mg"),
-    ("mass flow per bin mean [ug]", "mass_flow_mean_ug"),
-    ("mass flow per bin sd [ug]", "mass_flow_sd_ug"),
-    ("contact force mean RoI-f [uN]", "contact_force_mean_uN"),
-    ("F_c-90 RoI-f [uN]", "fc90_uN"),
-    ("r(F_c-90, mass flow) [-]", "fc90_mass_flow_correlation"),
-    ("avalanche angle [deg]", "avalanche_angle_deg"),
-    ("settled pile angle [deg]", "settled_pile_angle_deg"),
-    ("agglomerates [-]", "agglomerates"),
-]
-fmt = lambda v: "n/a" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 print(f"Scenario `{scn.split('/')[-1]}`: {spheres} spheres, {steps} steps (settle, spread, relax).")
 print()
-print("| observable | " + " | ".join(names[r] for r in runs) + " |")
-print("|---|" + "---:|" * len(runs))
-for label, key in rows:
-    print(f"| {label} | " + " | ".join(fmt(get(m[r], key)) for r in runs) + " |")
+table(m, runs, names, ROWS)
 print()
 print("| run | cores | wall time [s] | particle-steps/s | particle-steps/s per core |")
 print("|---|---:|---:|---:|---:|")
@@ -100,8 +77,5 @@ for r, label, cores in [("ours_t1", "tribospread, 1 thread", 1), ("ours_t2", "tr
     w = float(walls[r])
     ps = spheres * steps / w
     print(f"| {label} | {cores} | {w:.2f} | {ps:.3e} | {ps / cores:.3e} |")
-un = {r: m[r].get("unavailable") for r in runs if m[r].get("unavailable")}
-if un:
-    print()
-    print(f"Unavailable from the dumps: {un}")
+unavailable(m, runs)
 PY

@@ -25,21 +25,9 @@ command -v liggghts >/dev/null 2>&1 || {
   echo "bench/spread_vs_liggghts.sh: \`liggghts\` is not on the PATH (Debian package liggghts)" >&2
   exit 2
 }
-# Open MPI refuses to start as root without these (a container's usual user)
-if [ "$(id -u)" = 0 ]; then
-  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-fi
 rm -rf "$OUT"
 mkdir -p "$OUT"
-
-wall() { # label command...: runs it, appends "label wall_s" to $OUT/walls
-  local label=$1 t0 t1
-  shift
-  t0=$(date +%s.%N)
-  "$@" >"$OUT/$label.stdout" 2>"$OUT/$label.stderr"
-  t1=$(date +%s.%N)
-  echo "$label $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}')" >>"$OUT/walls"
-}
+source "$ROOT/bench/_peer_runs.bash"
 
 "$BIN" spread --scenario "$SCN" --export liggghts "$OUT/deck" >"$OUT/export.txt"
 steps=$(sed -n 's/.* \([0-9]*\) steps of .*/\1/p' "$OUT/export.txt")

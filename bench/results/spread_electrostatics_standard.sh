@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Electrostatics off against on at the standard scale with the conductor model (hours per run;
+# resumable: ES_STD_OUT keeps the runs' folders and checkpoints).
+source "$(dirname "$0")/_lib.bash"
+PRESETS=${PRESETS:-"prep ga"}
+SEEDS=${SEEDS:-"1 2"}
+echo "## Spreading: electrostatics off against on at the standard scale"
+echo
+echo "\`PRESETS=\"$PRESETS\" SEEDS=\"$SEEDS\" bash bench/spread_electrostatics_standard.sh\`: each run"
+echo "\`tribospread spread --preset P --scale standard --seed S [--electrostatics on] --json\`, one"
+echo "thread, checkpointed every 300 s of wall time and resumed after a kill. The standard scale: 6000"
+echo "bodies with their shape mix as multi-sphere clumps, 1 mm between glass walls, 5 mm of travel,"
+echo "E_sim 5 MPa with the cohesion scaling (γ and the in-contact electrostatic attractions scaled by"
+echo "the same factor; the long-range Coulomb force is not). With electrostatics on: the conductor"
+echo "charge model (metal cores under the oxide films, relaxation to ΔV = V_c through the film"
+echo "conductance at the pressed cell's load), V_c = 0.5 V against the steel plate and blade (assumed,"
+echo "\`data/contact_potentials.toml\`), none between particles of one powder, the near field of"
+echo "conducting cores across the films and their induced dipoles. The second table: the change"
+echo "on − off of each measurement in units of the off runs' seed sd (two independent realisations"
+echo "differ by √2 sd on average). A row \"not run\" or \"not finished\" is a run this table does not"
+echo "have: its verdict is not made. Wall time is that of the run's last segment: a resumed run"
+echo "counts only what it computed after its resume."
+echo
+PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" OUT="${ES_STD_OUT:-$WORK/es-std}" bash "$ROOT/bench/spread_electrostatics_standard.sh"

@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Does the size of the pile in front of the blade set the packing of the layer: PREP (with its
+# clumps) at one scale with the scale's pile, and with piles of 2× and 3× as many bodies (the
+# insertion box longer, then also taller, and a longer settling for the taller pile), the
+# travel the same; each `tribospread spread --scenario V.toml --seed S --json`, one thread per
+# run. Prints a Markdown table per run (packing, its sub-windows along the travel, the mass left
+# in the pile, Sa, mass flow) and, per variant, mean ± sd and the change from the scale's pile.
+#
+# usage: bench/spread_supply.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
+#                                  OUT=folder for the summaries; a valid summary already in OUT
+#                                  is reused, so a stopped study goes on)
+# Cost, one core, quick scale: 2–4 min per run with the scale's pile, about 2× and 3× that with
+# the larger piles.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -p tribospread >&2 || exit 2
+  BIN=target/release/tribospread
+fi
+SCALE=${SCALE:-quick}
+SEEDS=${SEEDS:-"1 2"}
+OUT=${OUT:-$(mktemp -d)}
+mkdir -p "$OUT"
+source bench/_variants.bash
+# the scale's insertion box and pile, from a summary of the scale's own run
+case $SCALE in
+  quick) n0=1500 l0=1.6e-3 h0=2.2e-3 t0=0.02 ;;
+  standard) n0=6000 l0=2.0e-3 h0=2.0e-3 t0=0.04 ;;
+  *) echo "bench/spread_supply.sh: SCALE must be quick or standard, got $SCALE" >&2; exit 2 ;;
+esac
+x2() { awk -v a="$1" -v k="$2" 'BEGIN {printf "%.6g", a * k}'; }
+variants=("pile1|"
+  "pile2|[domain]
+pile_particles = $((2 * n0))
+pile_length_m = $(x2 "$l0" 2)"
+  "pile3|[domain]
+pile_particles = $((3 * n0))
+pile_length_m = $(x2 "$l0" 2)
+pile_height_m = $(x2 "$h0" 1.5)
+settle_time_s = $(x2 "$t0" 1.5)")
+failed=0
+reused=()
+for v in "${variants[@]}"; do
+  name=${v%%|*}
+  {
+    echo "preset = \"prep\""
+    echo "scale = \"$SCALE\""
+    echo "${v#*|}"
+  } >"$OUT/$name.toml"
+  for s in $SEEDS; do
+    run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s"
+  done
+done
+echo "| pile | bodies | insertion box (mm) | seed | packing (%) | packing per sub-window along the travel (%) | pile left (mg of inserted) | Sa (µm) | mass flow (µg per bin) | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for v in "${variants[@]}"; do
+  name=${v%%|*}
+  for s in $SEEDS; do
+    f="$OUT/$name-s$s.json"
+    if valid_summary "$f"; then
+      jq -r --arg v "$name" --arg s "$s" '
+        def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
+        "| \($v) | \(.mass_balance.inserted) | \(.setup.pile_box_mm | map(tostring) | join(" × ")) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.wall_time_s | f(0)) |"' "$f"
+    else
+      echo "| $name | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
+    fi
+  done
+done
+if [ ${#reused[@]} -gt 0 ]; then
+  echo
+  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
+fi
+echo
+echo "| pile | seeds | packing (%) mean ± sd | change from the scale's pile (points) ± standard error | last sub-window − first (points) |"
+echo "|---|---|---|---|---|"
+python3 - "$OUT" $SEEDS <<'PY'
+import json, math, os, sys
+out, seeds = sys.argv[1], sys.argv[2:]
+def runs(name):
+    r = []
+    for s in seeds:
+        try:
+            j = json.load(open(os.path.join(out, f"{name}-s{s}.json")))
+            if j.get("packing_density_pct") is not None:
+                r.append(j)
+        except (OSError, ValueError):
+            pass
+    return r
+def ms(v):
+    n = len(v)
+    if n == 0:
+        return None, None, 0
+    m = sum(v) / n
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
+    return m, sd, n
+ref = ms([j["packing_density_pct"] for j in runs("pile1")])
+for name in ["pile1", "pile2", "pile3"]:
+    r = runs(name)
+    m, sd, n = ms([j["packing_density_pct"] for j in r])
+    if n == 0:
+        print(f"| {name} | 0 | failed | | |")
+        continue
+    trend = ms([j["definitions"]["packing_subwindow_pct"][-1] - j["definitions"]["packing_subwindow_pct"][0] for j in r])[0]
+    if name == "pile1" or ref[2] == 0:
+        d = "–"
+    else:
+        se = math.sqrt((sd if n > 1 else 0) ** 2 / n + (ref[1] if ref[2] > 1 else 0) ** 2 / ref[2])
+        d = f"{m - ref[0]:+.1f} ± {se:.1f}"
+    sdt = f" ± {sd:.1f}" if n > 1 else ""
+    print(f"| {name} | {n} | {m:.1f}{sdt} | {d} | {trend:+.1f} |")
+PY
+exit $failed

@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# Does the size of the pile in front of the blade set the packing of the layer: PREP (with its
-# clumps) at one scale with the scale's pile, and with piles of 2× and 3× as many bodies (the
-# insertion box longer, then also taller, and a longer settling for the taller pile), the
-# travel the same; each `tribospread spread --scenario V.toml --seed S --json`, one thread per
-# run. Prints a Markdown table per run (packing, its sub-windows along the travel, the mass left
-# in the pile, Sa, mass flow) and, per variant, mean ± sd and the change from the scale's pile.
+# Does the supply in front of the blade set the packing of the layer it lays on the bare plate:
+# PREP (with its clumps) at one scale, the travel lengthened to TRAVEL_MM, the packing window
+# moved beyond the initial pile's footprint (it starts 0.3 mm past the far end of the insertion
+# box: the blade's rear starts at 0.5 mm and its 0.5 mm thick front at 1.0 mm, where the box
+# begins), with the scale's pile and with piles of 2x and 3x as many bodies (the insertion box
+# taller, the settling longer); each `tribospread spread --scenario V.toml --seed S --json`, one
+# thread per run. Prints a Markdown table per run (packing, its sub-windows along the travel,
+# the mass left in the pile, Sa, mass flow) and, per variant, mean ± sd and the change from the
+# scale's pile.
 #
-# usage: bench/spread_supply.sh   (SCALE=quick SEEDS="1 2" BIN=target/release/tribospread
-#                                  OUT=folder for the summaries; a valid summary already in OUT
-#                                  is reused, so a stopped study goes on)
-# Cost, one core, quick scale: 2–4 min per run with the scale's pile, about 2× and 3× that with
-# the larger piles.
+# usage: bench/spread_supply.sh   (SCALE=quick TRAVEL_MM=5 SEEDS="1 2"
+#                                  BIN=target/release/tribospread OUT=folder for the summaries;
+#                                  a valid summary already in OUT is reused, so a stopped study
+#                                  goes on)
+# Cost, one core, quick scale: 5–10 min per run, the larger piles the longer.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -28,16 +31,20 @@ case $SCALE in
   standard) n0=6000 l0=2.0e-3 h0=2.0e-3 t0=0.04 ;;
   *) echo "bench/spread_supply.sh: SCALE must be quick or standard, got $SCALE" >&2; exit 2 ;;
 esac
+TRAVEL_MM=${TRAVEL_MM:-5}
 x2() { awk -v a="$1" -v k="$2" 'BEGIN {printf "%.6g", a * k}'; }
+travel=$(x2 "$TRAVEL_MM" 1e-3)
+# the window: from 0.3 mm past the insertion box (x = 1.0 mm + its length) to 10 % of the
+# travel before the blade's final rear face, as fractions of the travel from its start at 0.5 mm
+start=$(awk -v l="$l0" -v t="$travel" 'BEGIN {printf "%.6g", (0.5e-3 + l + 0.3e-3) / t}')
+# variant: name, then its [domain] keys besides the travel
 variants=("pile1|"
-  "pile2|[domain]
-pile_particles = $((2 * n0))
-pile_length_m = $(x2 "$l0" 2)"
-  "pile3|[domain]
-pile_particles = $((3 * n0))
-pile_length_m = $(x2 "$l0" 2)
-pile_height_m = $(x2 "$h0" 1.5)
-settle_time_s = $(x2 "$t0" 1.5)")
+  "pile2|pile_particles = $((2 * n0))
+pile_height_m = $(x2 "$h0" 2)
+settle_time_s = $(x2 "$t0" 1.5)"
+  "pile3|pile_particles = $((3 * n0))
+pile_height_m = $(x2 "$h0" 3)
+settle_time_s = $(x2 "$t0" 2)")
 failed=0
 reused=()
 for v in "${variants[@]}"; do
@@ -45,7 +52,12 @@ for v in "${variants[@]}"; do
   {
     echo "preset = \"prep\""
     echo "scale = \"$SCALE\""
+    echo "[domain]"
+    echo "travel_m = $travel"
     echo "${v#*|}"
+    echo "[measure]"
+    echo "window_start_frac = $start"
+    echo "window_end_frac = 0.1"
   } >"$OUT/$name.toml"
   for s in $SEEDS; do
     run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s"

@@ -383,6 +383,17 @@ fn print_table(r: &spread::SpreadResult, s: &serde_json::Value) {
         "mass balance: inserted {} = bed {} + pile {} + lost {}",
         mb.inserted, mb.bed, mb.pile, mb.lost
     );
+    let under = spread::window_under_pile_fraction(r.window_x_m, r.initial_pile_x_m);
+    if under > 0.0 {
+        println!(
+            "note: {:.0} % of the packing window ({:.2}-{:.2} mm) lies over the pile as inserted ({:.2}-{:.2} mm): there the blade skims the settled pile's foot instead of laying powder on the bare plate ([measure] window_start_frac moves the window)",
+            100.0 * under,
+            r.window_x_m[0] * 1e3,
+            r.window_x_m[1] * 1e3,
+            r.initial_pile_x_m[0] * 1e3,
+            r.initial_pile_x_m[1] * 1e3
+        );
+    }
     for m in &r.softening {
         println!("note: {m}");
     }

@@ -324,6 +324,17 @@ mod tests {
         assert!(b.packing_spread.sd < 1e-9, "{:?}", b.packing_spread);
     }
 
+    /// The window's share over the pile as inserted: all, none, part, and a degenerate window.
+    #[test]
+    fn the_window_under_the_initial_pile_is_the_overlap_over_the_window() {
+        use crate::spread::window_under_pile_fraction as f;
+        // the quick scale: window 1.1-2.75 mm, pile 1.0-2.6 mm
+        assert!((f([1.1e-3, 2.75e-3], [1.0e-3, 2.6e-3]) - 1.5 / 1.65).abs() < 1e-12);
+        assert_eq!(f([1.1e-3, 2.0e-3], [1.0e-3, 2.6e-3]), 1.0);
+        assert_eq!(f([2.9e-3, 5.0e-3], [1.0e-3, 2.6e-3]), 0.0);
+        assert_eq!(f([2.0e-3, 2.0e-3], [1.0e-3, 2.6e-3]), 0.0);
+    }
+
     #[test]
     fn bed_window_leaves_out_the_fractions_of_the_travel() {
         let mut m = crate::spread::SpreadSpec::preset("prep").unwrap().measure;

@@ -120,6 +120,18 @@ pub struct MassBalance {
 /// elongated in the bed-orientation measurement (`dem::measure::orientation`).
 pub const ORIENTATION_ANISOTROPY: f64 = 2.0;
 
+/// The fraction of the bed window `window` (x, m) that lies over the initial pile's x-extent
+/// `pile` (m): there the blade skims the settled pile's foot instead of laying powder on the
+/// bare plate (0 for a window beyond the pile, 1 for one under it).
+pub fn window_under_pile_fraction(window: [f64; 2], pile: [f64; 2]) -> f64 {
+    let len = window[1] - window[0];
+    if !(len > 0.0) {
+        return 0.0;
+    }
+    let overlap = (window[1].min(pile[1]) - window[0].max(pile[0])).max(0.0);
+    (overlap / len).clamp(0.0, 1.0)
+}
+
 /// Everything a run measured, in SI units (the JSON summary converts).
 #[derive(Debug, Clone, Serialize)]
 pub struct SpreadResult {
@@ -147,6 +159,8 @@ pub struct SpreadResult {
     pub relax_s: f64,
     /// Bed window [x0, x1] (m).
     pub window_x_m: [f64; 2],
+    /// The x-extent of the pile as inserted, before it settled (m).
+    pub initial_pile_x_m: [f64; 2],
     /// Packing of the bed window (eq 3).
     pub packing: measure::packing::Packing,
     /// Packing over sub-windows.

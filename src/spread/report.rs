@@ -106,6 +106,9 @@ pub fn summary(r: &SpreadResult) -> Value {
     o["definitions"] = json!({
             "packing_density_pct": "eq 3: bed mass above the window / (L W H rho_t) x 100, exact sphere-window volumes, H = gap",
             "packing_window_x_mm": [r.window_x_m[0] * 1e3, r.window_x_m[1] * 1e3],
+            "initial_pile_x_mm": [r.initial_pile_x_m[0] * 1e3, r.initial_pile_x_m[1] * 1e3],
+            "packing_window_under_initial_pile_fraction": super::window_under_pile_fraction(r.window_x_m, r.initial_pile_x_m),
+            "packing_window_under_initial_pile": "fraction of the packing window's length over the x-extent of the pile as inserted: there the blade skims the settled pile's foot, elsewhere it lays powder on the bare plate",
             "packing_width_mm": g.width_m * 1e3,
             "packing_subwindows": r.packing_spread.nx,
             "packing_subwindow_pct": r.packing_spread.values.iter().map(|v| 100.0 * v).collect::<Vec<_>>(),

@@ -229,6 +229,8 @@ pub struct Inserted {
     pub elongated: usize,
     pub size_source: String,
     pub shape_source: String,
+    /// The x-extent of the insertion box (a pile read from a file: its spheres' extent), m.
+    pub pile_x_m: [f64; 2],
 }
 
 /// When the blade started and stopped, and the settled pile's angle (measured at the end of
@@ -482,6 +484,7 @@ pub fn set_up(spec: &SpreadSpec, pile: Pile, opts: &RunOptions) -> Result<RunSta
         elongated: pile.n_elongated,
         size_source: pile.size_source,
         shape_source: pile.shapes.description.clone(),
+        pile_x_m: [pile.box_lo[0], pile.box_hi[0]],
     };
     let (electro, resume_at, blade_log, recorders, wall_before) = match resumed.as_mut() {
         Some(r) => {
@@ -1097,6 +1100,7 @@ impl RunState {
             spread_s: layout.spread_s,
             relax_s: layout.relax_s,
             window_x_m: m.window_x_m,
+            initial_pile_x_m: inserted.pile_x_m,
             packing: m.bed.packing,
             packing_spread: m.bed.packing_spread,
             height_cell_m: m.bed.height_map.cell,

@@ -3,7 +3,7 @@
 # PREP (with its clumps) at one scale, the travel lengthened to TRAVEL_MM, the packing window
 # moved beyond the initial pile's footprint (it starts 0.3 mm past the far end of the insertion
 # box: the blade's rear starts at 0.5 mm and its 0.5 mm thick front at 1.0 mm, where the box
-# begins), with the scale's pile and with piles of 2x and 3x as many bodies (the insertion box
+# begins), with the scale's pile and with piles of 2x, 3x and 4x as many bodies (the insertion box
 # taller, the settling longer); each `tribospread spread --scenario V.toml --seed S --json`, one
 # thread per run. Prints a Markdown table per run (packing, its sub-windows along the travel,
 # the mass left in the pile, Sa, mass flow) and, per variant, mean ± sd and the change from the
@@ -44,7 +44,10 @@ pile_height_m = $(x2 "$h0" 2)
 settle_time_s = $(x2 "$t0" 1.5)"
   "pile3|pile_particles = $((3 * n0))
 pile_height_m = $(x2 "$h0" 3)
-settle_time_s = $(x2 "$t0" 2)")
+settle_time_s = $(x2 "$t0" 2)"
+  "pile4|pile_particles = $((4 * n0))
+pile_height_m = $(x2 "$h0" 4)
+settle_time_s = $(x2 "$t0" 2.5)")
 failed=0
 reused=()
 for v in "${variants[@]}"; do
@@ -106,7 +109,7 @@ def ms(v):
     sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
     return m, sd, n
 ref = ms([j["packing_density_pct"] for j in runs("pile1")])
-for name in ["pile1", "pile2", "pile3"]:
+for name in ["pile1", "pile2", "pile3", "pile4"]:
     r = runs(name)
     m, sd, n = ms([j["packing_density_pct"] for j in r])
     if n == 0:

@@ -12,7 +12,8 @@ echo "of the insertion box to 10 % of the travel before the blade's final rear f
 echo "\`[measure] window_start_frac = 0.48\`, \`window_end_frac = 0.1\`), so that it measures powder"
 echo "the blade laid on the bare plate; the scale's default window (1.1–2.75 mm) lies 91 % over the"
 echo "pile as inserted (1.0–2.6 mm), where the blade skims the settled pile's foot. Piles: the"
-echo "scale's 1500 bodies (1.6 × 0.5 × 2.2 mm box), 3000 (box 4.4 mm high, 30 ms settling) and 4500"
-echo "(6.6 mm, 40 ms). The sub-windows are four equal parts of the window along the travel."
+echo "scale's 1500 bodies (1.6 × 0.5 × 2.2 mm box), 3000 (box 4.4 mm high, 30 ms settling), 4500"
+echo "(6.6 mm, 40 ms) and 6000 (8.8 mm, 50 ms). The sub-windows are four equal parts of the window"
+echo "along the travel."
 echo
 SEEDS="$SEEDS" BIN="$BIN" OUT="${SUPPLY_OUT:-$WORK/supply}" bash "$ROOT/bench/spread_supply.sh"

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# The paper's simulated table (PREP and its four virtual powders, and GA) laid on the bare plate
+# from an ample pile: each preset with its clumps at the quick scale, the travel 5 mm, a pile of
+# 3x the scale's bodies (insertion box 1.6 × 0.5 × 6.6 mm, 40 ms settling) and the packing window
+# beyond the initial pile's footprint (`[measure] window_start_frac = 0.48`, `window_end_frac =
+# 0.1`: 2.9–5.0 mm), the set-up of the largest-but-one pile of bench/spread_supply.sh; each
+# `tribospread spread --scenario P.toml --seed S --json`, one thread per run. Prints a Markdown
+# table per run and, per preset, mean ± sd against the paper's simulated packing (the summary's
+# `paper.packing_density_pct_sim`) and the order of the presets by packing.
+#
+# usage: bench/spread_presets_supply.sh   (PRESETS="prep p-size p-shape p-friction p-cohesion"
+#                                          SEEDS="1 2" BIN=target/release/tribospread OUT=folder;
+#                                          a valid summary already in OUT is reused)
+# Cost, one core: 4–8 min per run (P-shape's clumps and GA the longest).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -p tribospread >&2 || exit 2
+  BIN=target/release/tribospread
+fi
+PRESETS=${PRESETS:-"prep p-size p-shape p-friction p-cohesion"}
+SEEDS=${SEEDS:-"1 2"}
+OUT=${OUT:-$(mktemp -d)}
+mkdir -p "$OUT"
+source bench/_variants.bash
+failed=0
+reused=()
+for p in $PRESETS; do
+  cat >"$OUT/$p.toml" <<TOML
+preset = "$p"
+scale = "quick"
+[domain]
+travel_m = 0.005
+pile_particles = 4500
+pile_height_m = 0.0066
+settle_time_s = 0.04
+[measure]
+window_start_frac = 0.48
+window_end_frac = 0.1
+TOML
+  for s in $SEEDS; do
+    run_variant "$OUT/$p.toml" "$OUT/$p-s$s" "$s"
+  done
+done
+echo "| preset | seed | packing (%) | packing per sub-window along the travel (%) | pile left (mg of inserted) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for p in $PRESETS; do
+  for s in $SEEDS; do
+    f="$OUT/$p-s$s.json"
+    if valid_summary "$f"; then
+      jq -r --arg v "$p" --arg s "$s" '
+        def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
+        "| \($v) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
+    else
+      echo "| $p | $s | failed: $(tail -n 1 "$OUT/$p-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | | | |"
+    fi
+  done
+done
+if [ ${#reused[@]} -gt 0 ]; then
+  echo
+  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
+fi
+echo
+echo "| preset | seeds | packing (%) mean ± sd | the paper's simulation (%) | this − paper (points) |"
+echo "|---|---|---|---|---|"
+python3 - "$OUT" "$PRESETS" $SEEDS <<'PY'
+import json, math, os, sys
+out, presets, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3:]
+rows = []
+for p in presets:
+    r = []
+    for s in seeds:
+        try:
+            j = json.load(open(os.path.join(out, f"{p}-s{s}.json")))
+            if j.get("packing_density_pct") is not None:
+                r.append(j)
+        except (OSError, ValueError):
+            pass
+    if not r:
+        print(f"| {p} | 0 | failed | | |")
+        continue
+    v = [j["packing_density_pct"] for j in r]
+    m = sum(v) / len(v)
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+    paper = (r[0].get("paper") or {}).get("packing_density_pct_sim")
+    d = "–" if paper is None else f"{m - paper:+.1f}"
+    sdt = f" ± {sd:.1f}" if len(v) > 1 else ""
+    print(f"| {p} | {len(v)} | {m:.1f}{sdt} | {'–' if paper is None else paper} | {d} |")
+    rows.append((p, m, paper))
+print()
+here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))
+paper = " > ".join(p for p, _, x in sorted([t for t in rows if t[2] is not None], key=lambda t: -t[2]))
+print(f"Order by packing here: {here}; in the paper's simulation: {paper}.")
+PY
+exit $failed

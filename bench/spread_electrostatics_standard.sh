@@ -4,7 +4,8 @@
 # one thread per run, each run checkpointing to its folder every CHECKPOINT_S seconds of wall
 # time; a run whose folder holds a checkpoint and no summary is resumed (`--resume`), so the study
 # goes on across killed sessions and loses nothing. Prints a Markdown table per run and, per
-# powder, the change on − off of each measurement in units of the off runs' seed sd.
+# powder and measurement, the change on − off with its standard error and in units of the seed
+# sd pooled over both modes.
 #
 # usage: bench/spread_electrostatics_standard.sh
 #   (PRESETS="prep ga" SEEDS="1 2" BIN=target/release/tribospread OUT=folder, kept: the runs'
@@ -61,8 +62,8 @@ for p in $PRESETS; do
   done
 done
 echo
-echo "| powder | measurement | off: mean ± sd | on: mean | (on − off) / sd of off |"
-echo "|---|---|---|---|---|"
+echo "| powder | measurement | off: mean ± sd | on: mean ± sd | on − off ± standard error | (on − off) / pooled seed sd |"
+echo "|---|---|---|---|---|---|"
 python3 - "$OUT" "$PRESETS" "$SEEDS" <<'PY'
 import json, math, os, sys
 out, presets, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
@@ -88,11 +89,16 @@ for p in presets:
         b = [j[k] for j in on if j.get(k) is not None]
         if not a or not b:
             continue
-        m = sum(a) / len(a)
-        sd = math.sqrt(sum((x - m) ** 2 for x in a) / (len(a) - 1)) if len(a) > 1 else float("nan")
-        mb = sum(b) / len(b)
-        z = (mb - m) / sd if sd > 0 else float("nan")
-        sds = f" ± {sd:.3g}" if len(a) > 1 else " (one seed: no sd)"
-        print(f"| {p} | {name} | {m:.3g}{sds} | {mb:.3g} | {z:+.2f} |")
+        def msd(v):
+            m = sum(v) / len(v)
+            return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan"))
+        (m, sd), (mb, sdb) = msd(a), msd(b)
+        # the seed scatter pooled over both modes (two seeds alone can agree by chance)
+        dof = (len(a) - 1) + (len(b) - 1)
+        pooled = math.sqrt(((len(a) - 1) * (sd if len(a) > 1 else 0) ** 2 + (len(b) - 1) * (sdb if len(b) > 1 else 0) ** 2) / dof) if dof > 0 else float("nan")
+        se = pooled * math.sqrt(1 / len(a) + 1 / len(b)) if dof > 0 else float("nan")
+        z = (mb - m) / pooled if pooled > 0 else float("nan")
+        f = lambda x, s: f"{x:.3g} ± {s:.2g}" if s == s else f"{x:.3g} (one seed)"
+        print(f"| {p} | {name} | {f(m, sd)} | {f(mb, sdb)} | {mb - m:+.3g} ± {se:.2g} | {z:+.2f} |")
 PY
 exit $failed

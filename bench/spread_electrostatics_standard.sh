@@ -52,7 +52,7 @@ for p in $PRESETS; do
         jq -r --arg p "$p" --arg m "$mode" --arg s "$s" '
           def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
           def g: if . == null then "–" else (. | tostring) end;
-          "| \($p) | \($m) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.agglomerates | g) | \(if .charge_q_per_m == null then "–" else "\(.charge_q_per_m.mean_C_per_kg) ± \(.charge_q_per_m.sd_C_per_kg)" end) | \(.wall_time_s | f(0)) |"' "$f"
+          "| \($p) | \($m) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.agglomerates | g) | \(if .charge_q_per_m == null then "–" else "\(.charge_q_per_m.mean_C_per_kg * 1e9 | round / 1e9) ± \(.charge_q_per_m.sd_C_per_kg * 1e9 | round / 1e9)" end) | \(.wall_time_s | f(0)) |"' "$f"
       elif [ -s "$OUT/$p-$mode-$s/spread.checkpoint" ]; then
         echo "| $p | $mode | $s | not finished (checkpoint kept: resumes) | | | | | | | |"
       else

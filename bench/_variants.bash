@@ -1,20 +1,27 @@
 # Sourced by the spreading studies that run variants of one set-up over seeds
-# (bench/spread_supply.sh): run-or-reuse of one run's summary.
-#   valid_summary FILE       true when FILE is a spread summary with a packing density
-#   run_variant TOML BASE S  `$BIN spread --scenario TOML --seed S --json` into BASE.json (its
-#                            errors in BASE.err), one thread; a valid BASE.json is kept and
-#                            "BASE-name#S" is added to the array `reused`; a failure sets
-#                            failed=1 and prints the run's last error line
+# (bench/spread_supply.sh, bench/spread_presets_supply.sh, bench/spread_ablation.sh,
+# bench/spread_width.sh): run-or-reuse of one run's summary.
+#   valid_summary FILE            true when FILE is a spread summary with a packing density
+#   run_variant TOML BASE S [L]   `$BIN spread --scenario TOML --seed S --json` into BASE.json
+#                                 (its errors in BASE.err), one thread. A valid BASE.json is
+#                                 kept and its label L (default: BASE's name) is added to the
+#                                 array `reused`; with TABLE_ONLY set nothing runs and a missing
+#                                 summary's label goes to the array `missing`; a failure sets
+#                                 failed=1 and prints "L: " and the run's last error line
 valid_summary() { [ -s "$1" ] && jq -e '.packing_density_pct' "$1" >/dev/null 2>&1; }
 run_variant() {
-  local toml=$1 base=$2 s=$3
+  local toml=$1 base=$2 s=$3 label=${4:-$(basename "$2")}
   if valid_summary "$base.json"; then
-    reused+=("$(basename "$base")")
+    reused+=("$label")
+    return 0
+  fi
+  if [ -n "${TABLE_ONLY:-}" ]; then
+    missing+=("$label")
     return 0
   fi
   RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$toml" --seed "$s" --json \
     >"$base.json" 2>"$base.err" || {
     failed=1
-    echo "$(basename "$base"): $(tail -n 1 "$base.err")" >&2
+    echo "$label: $(tail -n 1 "$base.err")" >&2
   }
 }

@@ -23,6 +23,7 @@ SCALE=${SCALE:-quick}
 SEEDS=${SEEDS:-"1 2"}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
+source bench/_variants.bash
 # variant: name, then the TOML it sets over the PREP preset
 variants=("prep|" "sliding|[powder]
 sliding_friction = 0.43" "rolling|[powder]
@@ -48,13 +49,7 @@ for v in "${variants[@]}"; do
     echo "${v#*|}"
   } >"$OUT/$name.toml"
   for s in $SEEDS; do
-    base="$OUT/$name-s$s"
-    if [ -s "$base.json" ] && jq -e '.packing_density_pct' "$base.json" >/dev/null 2>&1; then
-      reused+=("$name#$s")
-      continue
-    fi
-    RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$OUT/$name.toml" --seed "$s" --json \
-      >"$base.json" 2>"$base.err" || { failed=1; echo "$name seed $s: $(tail -n 1 "$base.err")" >&2; }
+    run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s" "$name#$s"
   done
 done
 echo "| variant | μ_s | μ_r | local damping | E_sim (Pa) | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
@@ -63,7 +58,7 @@ for v in "${variants[@]}"; do
   name=${v%%|*}
   for s in $SEEDS; do
     f="$OUT/$name-s$s.json"
-    if [ -s "$f" ] && jq -e '.packing_density_pct' "$f" >/dev/null 2>&1; then
+    if valid_summary "$f"; then
       jq -r --arg v "$name" --arg s "$s" '
         def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
         "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"

@@ -21,6 +21,7 @@ PRESET=${PRESET:-prep}
 SIDES=${SIDES:-periodic}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
+source bench/_variants.bash
 failed=0
 reused=()
 missing=()
@@ -36,17 +37,7 @@ pile_particles = $n
 sides = "$SIDES"
 TOML
   for s in $SEEDS; do
-    base="$OUT/w$w-s$s"
-    if [ -s "$base.json" ] && jq -e . "$base.json" >/dev/null 2>&1; then
-      reused+=("$w mm seed $s")
-      continue
-    fi
-    if [ -n "${TABLE_ONLY:-}" ]; then
-      missing+=("$w mm seed $s")
-      continue
-    fi
-    RAYON_NUM_THREADS=1 "$BIN" spread --scenario "$OUT/w$w.toml" --seed "$s" --json \
-      >"$base.json" 2>"$base.err" || { failed=1; echo "width $w mm seed $s: $(tail -n 1 "$base.err")" >&2; }
+    run_variant "$OUT/w$w.toml" "$OUT/w$w-s$s" "$s" "$w mm seed $s"
   done
 done
 echo "| width (mm) | sides | bodies | seeds | packing (%) | Sa (µm) | pore area (%) | mass flow per mm of width (µg per bin / mm) | F_c-90 (µN) | wall time per run (s) |"
@@ -55,7 +46,7 @@ for w in $WIDTHS_MM; do
   files=()
   for s in $SEEDS; do
     f="$OUT/w$w-s$s.json"
-    [ -s "$f" ] && jq -e . "$f" >/dev/null 2>&1 && files+=("$f")
+    valid_summary "$f" && files+=("$f")
   done
   none=failed
   [ -n "${TABLE_ONLY:-}" ] && none="not run"

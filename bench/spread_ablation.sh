@@ -74,27 +74,12 @@ fi
 echo
 echo "| variant | seeds | packing (%) mean ± sd | change from PREP (points) ± standard error | Sa (µm) | avalanche (°) |"
 echo "|---|---|---|---|---|---|"
-python3 - "$OUT" $SEEDS <<'PY'
-import json, math, os, sys
-out, seeds = sys.argv[1], sys.argv[2:]
-def runs(name):
-    r = []
-    for s in seeds:
-        p = os.path.join(out, f"{name}-s{s}.json")
-        try:
-            j = json.load(open(p))
-            if j.get("packing_density_pct") is not None:
-                r.append(j)
-        except (OSError, ValueError):
-            pass
-    return r
-def ms(v):
-    n = len(v)
-    if n == 0:
-        return None, None, 0
-    m = sum(v) / n
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
-    return m, sd, n
+python3 - "$OUT" "$PWD/bench" $SEEDS <<'PY'
+import sys
+out, seeds = sys.argv[1], sys.argv[3:]
+sys.path.insert(0, sys.argv[2])
+from variant_runs import change, ms, runs as runs_of
+runs = lambda name: runs_of(out, name, seeds)
 names = ["prep", "sliding", "rolling", "both", "damping", "prep@50MPa", "sliding@50MPa", "both@50MPa"]
 ref = {n: runs("prep" + (n[n.index("@"):] if "@" in n else "")) for n in names}
 for name in names:
@@ -106,12 +91,8 @@ for name in names:
         continue
     sa = ms([j["sa_um"] for j in r if j.get("sa_um") is not None])[0]
     av = ms([j["avalanche_angle_deg"] for j in r if j.get("avalanche_angle_deg") is not None])[0]
-    mb, sb, nb = ms([j["packing_density_pct"] for j in ref[name]])
-    if name.startswith("prep") or nb == 0:
-        d = "–"
-    else:
-        se = math.sqrt((sd if n > 1 else 0) ** 2 / n + (sb if nb > 1 else 0) ** 2 / nb)
-        d = f"{m - mb:+.1f} ± {se:.1f}"
+    base = [j["packing_density_pct"] for j in ref[name]]
+    d = "–" if name.startswith("prep") or not base else change(pk, base)
     sdt = f" ± {sd:.1f}" if n > 1 else ""
     fmt = lambda x: "–" if x is None else f"{x:.1f}"
     print(f"| {name} | {n} | {m:.1f}{sdt} | {d} | {fmt(sa)} | {fmt(av)} |")

@@ -88,27 +88,13 @@ fi
 echo
 echo "| pile | seeds | packing (%) mean ± sd | change from the scale's pile (points) ± standard error | last sub-window − first (points) |"
 echo "|---|---|---|---|---|"
-python3 - "$OUT" $SEEDS <<'PY'
-import json, math, os, sys
-out, seeds = sys.argv[1], sys.argv[2:]
-def runs(name):
-    r = []
-    for s in seeds:
-        try:
-            j = json.load(open(os.path.join(out, f"{name}-s{s}.json")))
-            if j.get("packing_density_pct") is not None:
-                r.append(j)
-        except (OSError, ValueError):
-            pass
-    return r
-def ms(v):
-    n = len(v)
-    if n == 0:
-        return None, None, 0
-    m = sum(v) / n
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1)) if n > 1 else float("nan")
-    return m, sd, n
-ref = ms([j["packing_density_pct"] for j in runs("pile1")])
+python3 - "$OUT" "$PWD/bench" $SEEDS <<'PY'
+import sys
+out, seeds = sys.argv[1], sys.argv[3:]
+sys.path.insert(0, sys.argv[2])
+from variant_runs import change, ms, runs as runs_of
+runs = lambda name: runs_of(out, name, seeds)
+base = [j["packing_density_pct"] for j in runs("pile1")]
 for name in ["pile1", "pile2", "pile3", "pile4"]:
     r = runs(name)
     m, sd, n = ms([j["packing_density_pct"] for j in r])
@@ -116,11 +102,7 @@ for name in ["pile1", "pile2", "pile3", "pile4"]:
         print(f"| {name} | 0 | failed | | |")
         continue
     trend = ms([j["definitions"]["packing_subwindow_pct"][-1] - j["definitions"]["packing_subwindow_pct"][0] for j in r])[0]
-    if name == "pile1" or ref[2] == 0:
-        d = "–"
-    else:
-        se = math.sqrt((sd if n > 1 else 0) ** 2 / n + (ref[1] if ref[2] > 1 else 0) ** 2 / ref[2])
-        d = f"{m - ref[0]:+.1f} ± {se:.1f}"
+    d = "–" if name == "pile1" or not base else change([j["packing_density_pct"] for j in r], base)
     sdt = f" ± {sd:.1f}" if n > 1 else ""
     print(f"| {name} | {n} | {m:.1f}{sdt} | {d} | {trend:+.1f} |")
 PY

@@ -10,7 +10,8 @@
 #
 # usage: bench/spread_presets_supply.sh   (PRESETS="prep p-size p-shape p-friction p-cohesion"
 #                                          SEEDS="1 2" BIN=target/release/tribospread OUT=folder;
-#                                          a valid summary already in OUT is reused)
+#                                          a valid summary already in OUT is reused; TABLE_ONLY=1
+#                                          runs nothing and tabulates what OUT holds)
 # Cost, one core: 4–8 min per run (P-shape's clumps and GA the longest).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,7 @@ mkdir -p "$OUT"
 source bench/_variants.bash
 failed=0
 reused=()
+missing=()
 for p in $PRESETS; do
   cat >"$OUT/$p.toml" <<TOML
 preset = "$p"
@@ -51,6 +53,8 @@ for p in $PRESETS; do
       jq -r --arg v "$p" --arg s "$s" '
         def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
         "| \($v) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
+    elif [ -n "${TABLE_ONLY:-}" ]; then
+      echo "| $p | $s | not run | | | | | | | |"
     else
       echo "| $p | $s | failed: $(tail -n 1 "$OUT/$p-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | | | |"
     fi
@@ -59,6 +63,10 @@ done
 if [ ${#reused[@]} -gt 0 ]; then
   echo
   echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo
+  echo "Not run (TABLE_ONLY): ${missing[*]}."
 fi
 echo
 echo "| preset | seeds | packing (%) mean ± sd | the paper's simulation (%) | this − paper (points) |"

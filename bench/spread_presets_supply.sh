@@ -71,29 +71,22 @@ fi
 echo
 echo "| preset | seeds | packing (%) mean ± sd | the paper's simulation (%) | this − paper (points) |"
 echo "|---|---|---|---|---|"
-python3 - "$OUT" "$PRESETS" $SEEDS <<'PY'
-import json, math, os, sys
-out, presets, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3:]
+python3 - "$OUT" "$PWD/bench" "$PRESETS" $SEEDS <<'PY'
+import sys
+out, presets, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4:]
+sys.path.insert(0, sys.argv[2])
+from variant_runs import ms, runs
 rows = []
 for p in presets:
-    r = []
-    for s in seeds:
-        try:
-            j = json.load(open(os.path.join(out, f"{p}-s{s}.json")))
-            if j.get("packing_density_pct") is not None:
-                r.append(j)
-        except (OSError, ValueError):
-            pass
+    r = runs(out, p, seeds)
     if not r:
         print(f"| {p} | 0 | failed | | |")
         continue
-    v = [j["packing_density_pct"] for j in r]
-    m = sum(v) / len(v)
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+    m, sd, n = ms([j["packing_density_pct"] for j in r])
     paper = (r[0].get("paper") or {}).get("packing_density_pct_sim")
     d = "–" if paper is None else f"{m - paper:+.1f}"
-    sdt = f" ± {sd:.1f}" if len(v) > 1 else ""
-    print(f"| {p} | {len(v)} | {m:.1f}{sdt} | {'–' if paper is None else paper} | {d} |")
+    sdt = f" ± {sd:.1f}" if n > 1 else ""
+    print(f"| {p} | {n} | {m:.1f}{sdt} | {'–' if paper is None else paper} | {d} |")
     rows.append((p, m, paper))
 print()
 here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))

@@ -10,9 +10,11 @@
 # usage: bench/spread_electrostatics_standard.sh
 #   (PRESETS="prep ga" SEEDS="1 2" BIN=target/release/tribospread OUT=folder, kept: the runs'
 #    folders and summaries; CHECKPOINT_S=300; TABLE_ONLY=1 prints the table of what OUT holds
-#    without running anything)
-# Cost, one core: PREP ≈ 25 min off and ≈ 1 h on (the conductor model's step) per seed, GA with
-# its clumps several hours per run; the whole study is a day of CPU.
+#    without running anything; KEEP=folder: the record of finished runs, each summary copied
+#    there as it finishes and read back from there when OUT lacks it, so that a study spread
+#    over machines whose OUT is lost loses no finished run)
+# Cost, one core: PREP ≈ 10 min off and ≈ 40 min on (the conductor model's step) per seed, GA
+# with its clumps ≈ 35 min off; the whole study is most of a day of CPU.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -23,8 +25,25 @@ PRESETS=${PRESETS:-"prep ga"}
 SEEDS=${SEEDS:-"1 2"}
 OUT=${OUT:-$(mktemp -d)}
 CHECKPOINT_S=${CHECKPOINT_S:-300}
+KEEP=${KEEP:-}
 mkdir -p "$OUT"
 valid() { [ -s "$1" ] && jq -e '.packing_density_pct' "$1" >/dev/null 2>&1; }
+# the record: its finished runs count as run; a finished run goes into it
+keep() { [ -n "$KEEP" ] && valid "$1" && mkdir -p "$KEEP" && cp "$1" "$KEEP/"; }
+kept_runs=()
+if [ -n "$KEEP" ]; then
+  for p in $PRESETS; do
+    for s in $SEEDS; do
+      for mode in off on; do
+        f="$p-$mode-$s.json"
+        if ! valid "$OUT/$f" && valid "$KEEP/$f"; then
+          cp "$KEEP/$f" "$OUT/$f"
+          kept_runs+=("$p-$mode-$s")
+        fi
+      done
+    done
+  done
+fi
 failed=0
 if [ -z "${TABLE_ONLY:-}" ]; then
   for p in $PRESETS; do
@@ -38,6 +57,7 @@ if [ -z "${TABLE_ONLY:-}" ]; then
         [ -s "$run/spread.checkpoint" ] && args+=(--resume)
         RAYON_NUM_THREADS=1 "$BIN" "${args[@]}" >"$run.json" 2>"$run.err" ||
           { failed=1; echo "$p $mode seed $s: $(tail -n 1 "$run.err")" >&2; }
+        keep "$run.json"
       done
     done
   done
@@ -61,26 +81,27 @@ for p in $PRESETS; do
     done
   done
 done
+for p in $PRESETS; do
+  for s in $SEEDS; do
+    for mode in off on; do keep "$OUT/$p-$mode-$s.json" || true; done
+  done
+done
+if [ ${#kept_runs[@]} -gt 0 ]; then
+  echo
+  echo "Read from the record of finished runs (\`${KEEP#"$PWD/"}\`; not re-run here): ${kept_runs[*]}."
+fi
 echo
 echo "| powder | measurement | off: mean ± sd | on: mean ± sd | on − off ± standard error | (on − off) / pooled seed sd |"
 echo "|---|---|---|---|---|---|"
-python3 - "$OUT" "$PRESETS" "$SEEDS" <<'PY'
-import json, math, os, sys
-out, presets, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+python3 - "$OUT" "$PWD/bench" "$PRESETS" "$SEEDS" <<'PY'
+import sys
+out, presets, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4].split()
+sys.path.insert(0, sys.argv[2])
+from variant_runs import ms, pooled_change, runs
 keys = [("packing_density_pct", "packing %"), ("sa_um", "Sa µm"), ("avalanche_angle_deg", "avalanche °"),
         ("mass_flow_mean_ug", "mass flow µg per bin"), ("fc90_uN", "F_c-90 µN"), ("agglomerates", "agglomerates")]
-def load(p, mode):
-    r = []
-    for s in seeds:
-        try:
-            j = json.load(open(os.path.join(out, f"{p}-{mode}-{s}.json")))
-            if j.get("packing_density_pct") is not None:
-                r.append(j)
-        except (OSError, ValueError):
-            pass
-    return r
 for p in presets:
-    off, on = load(p, "off"), load(p, "on")
+    off, on = (runs(out, f"{p}-{mode}", seeds, "{name}-{seed}.json") for mode in ("off", "on"))
     if not off or not on:
         print(f"| {p} | – | {len(off)} off and {len(on)} on runs finished: no comparison yet | | |")
         continue
@@ -89,16 +110,9 @@ for p in presets:
         b = [j[k] for j in on if j.get(k) is not None]
         if not a or not b:
             continue
-        def msd(v):
-            m = sum(v) / len(v)
-            return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan"))
-        (m, sd), (mb, sdb) = msd(a), msd(b)
-        # the seed scatter pooled over both modes (two seeds alone can agree by chance)
-        dof = (len(a) - 1) + (len(b) - 1)
-        pooled = math.sqrt(((len(a) - 1) * (sd if len(a) > 1 else 0) ** 2 + (len(b) - 1) * (sdb if len(b) > 1 else 0) ** 2) / dof) if dof > 0 else float("nan")
-        se = pooled * math.sqrt(1 / len(a) + 1 / len(b)) if dof > 0 else float("nan")
-        z = (mb - m) / pooled if pooled > 0 else float("nan")
+        (m, sd, _), (mb, sdb, _) = ms(a), ms(b)
+        d, se, z = pooled_change(a, b)
         f = lambda x, s: f"{x:.3g} ± {s:.2g}" if s == s else f"{x:.3g} (one seed)"
-        print(f"| {p} | {name} | {f(m, sd)} | {f(mb, sdb)} | {mb - m:+.3g} ± {se:.2g} | {z:+.2f} |")
+        print(f"| {p} | {name} | {f(m, sd)} | {f(mb, sdb)} | {d:+.3g} ± {se:.2g} | {z:+.2f} |")
 PY
 exit $failed

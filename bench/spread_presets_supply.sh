@@ -11,8 +11,10 @@
 # usage: bench/spread_presets_supply.sh   (PRESETS="prep p-size p-shape p-friction p-cohesion"
 #                                          SEEDS="1 2" BIN=target/release/tribospread OUT=folder;
 #                                          a valid summary already in OUT is reused; TABLE_ONLY=1
-#                                          runs nothing and tabulates what OUT holds)
-# Cost, one core: 4–8 min per run (P-shape's clumps and GA the longest).
+#                                          runs nothing and tabulates what OUT holds; KEEP=folder
+#                                          the record of finished runs, bench/_variants.bash)
+# Cost, one core: 4–8 min per run, 20–25 min for P-shape and GA with their clumps.
+# With GA and PREP both run, a line gives GA − PREP against the measured difference.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${BIN:-}" ]; then
@@ -62,35 +64,46 @@ for p in $PRESETS; do
 done
 if [ ${#reused[@]} -gt 0 ]; then
   echo
-  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
+  echo "Read back from the summaries an earlier run of this script left in OUT${KEEP:+ or in its record of finished runs}, not re-run: ${reused[*]}."
 fi
 if [ ${#missing[@]} -gt 0 ]; then
   echo
   echo "Not run (TABLE_ONLY): ${missing[*]}."
 fi
 echo
-echo "| preset | seeds | packing (%) mean ± sd | the paper's simulation (%) | this − paper (points) |"
-echo "|---|---|---|---|---|"
+echo "| preset | seeds | packing (%) mean ± sd | the paper's simulation (%) | this − paper (points) | measured (%) |"
+echo "|---|---|---|---|---|---|"
 python3 - "$OUT" "$PWD/bench" "$PRESETS" $SEEDS <<'PY'
-import sys
+import os, sys
 out, presets, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4:]
 sys.path.insert(0, sys.argv[2])
-from variant_runs import ms, runs
+from variant_runs import change, ms, runs
 rows = []
+packing, exp = {}, {}
 for p in presets:
     r = runs(out, p, seeds)
     if not r:
-        print(f"| {p} | 0 | failed | | |")
+        print(f"| {p} | 0 | {'not run' if os.environ.get('TABLE_ONLY') else 'failed'} | | | |")
         continue
-    m, sd, n = ms([j["packing_density_pct"] for j in r])
-    paper = (r[0].get("paper") or {}).get("packing_density_pct_sim")
+    packing[p] = [j["packing_density_pct"] for j in r]
+    m, sd, n = ms(packing[p])
+    values = r[0].get("paper") or {}
+    paper = values.get("packing_density_pct_sim")
+    measured = exp[p] = values.get("packing_density_pct_exp")
     d = "–" if paper is None else f"{m - paper:+.1f}"
     sdt = f" ± {sd:.1f}" if n > 1 else ""
-    print(f"| {p} | {n} | {m:.1f}{sdt} | {'–' if paper is None else paper} | {d} |")
-    rows.append((p, m, paper))
+    print(f"| {p} | {n} | {m:.1f}{sdt} | {'–' if paper is None else paper} | {d} | {'–' if measured is None else measured} |")
+    if paper is not None:
+        rows.append((p, m, paper))
 print()
-here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))
-paper = " > ".join(p for p, _, x in sorted([t for t in rows if t[2] is not None], key=lambda t: -t[2]))
-print(f"Order by packing here: {here}; in the paper's simulation: {paper}.")
+if "ga" in packing and "prep" in packing:
+    e = "" if None in (exp["ga"], exp["prep"]) else (
+        f"; measured {exp['ga']} − {exp['prep']} = {exp['ga'] - exp['prep']:+.1f} points (the paper's powder beds)")
+    print(f"GA − PREP: {change(packing['ga'], packing['prep'])} points here (± its standard error){e}.")
+    print()
+if len(rows) > 1:
+    here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))
+    paper = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[2]))
+    print(f"Order by packing here: {here}; in the paper's simulation: {paper}.")
 PY
 exit $failed

@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::{fails_with, run};
+use common::fails_with;
+use common::peer::{ours_and_export, read_data, Rows};
 
 const R: f64 = 50e-6;
 
@@ -24,8 +25,8 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 "#;
 
-/// A scenario of particles read from `atoms` (a LAMMPS data file body: `id type d rho x y z` and
-/// velocities), the ball/plate materials and `extra` (walls, contact keys).
+/// A scenario of particles `atoms` with `velocities`, the ball/plate materials (ball–plate
+/// γ = 0.013 J/m²) and `extra` (walls, contact keys).
 fn scenario(
     dir: &Path,
     atoms: &str,
@@ -34,100 +35,7 @@ fn scenario(
     gravity: f64,
     extra: &str,
 ) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let n = atoms.lines().filter(|l| !l.trim().is_empty()).count();
-    let data = format!(
-        "test particles\n\n{n} atoms\n1 atom types\n\n-1e-3 1e-3 xlo xhi\n-1e-3 1e-3 ylo yhi\n-1e-3 1e-3 zlo zhi\n\nAtoms # sphere\n\n{atoms}\nVelocities\n\n{velocities}\n"
-    );
-    std::fs::write(dir.join("atoms.data"), data).unwrap();
-    let text = format!(
-        r#"kind = "lammps_data"
-steps = {steps}
-dt = 2e-8
-gravity = [0.0, 0.0, {gravity}]
-[materials.ball]
-density = 7970.0
-youngs_modulus = 193e9
-sim_youngs_modulus = 193e6
-poisson = 0.265
-[materials.plate]
-density = 8060.0
-youngs_modulus = 203e9
-sim_youngs_modulus = 203e6
-poisson = 0.275
-[[pairs]]
-a = "ball"
-b = "ball"
-restitution = 0.5
-sliding_friction = 0.3
-rolling_friction = 0.0
-surface_energy = 0.0
-[[pairs]]
-a = "ball"
-b = "plate"
-restitution = 0.4
-sliding_friction = 0.3
-rolling_friction = 0.0
-surface_energy = 0.013
-[domain]
-lo = [-1e-3, -1e-3, -1e-3]
-hi = [1e-3, 1e-3, 1e-3]
-periodic = [false, false, false]
-[bed]
-file = "atoms.data"
-material = "ball"
-[contact]
-damping = "exact"
-twisting = false
-{extra}
-[output]
-csv_every = 100
-vtk_every = 0
-data_file = true
-"#
-    );
-    let p = dir.join("scenario.toml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// (id → position, velocity) of a LAMMPS data file.
-fn read_data(p: &Path) -> Vec<(u64, [f64; 3], [f64; 3])> {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let (mut x, mut v) = (
-        std::collections::BTreeMap::new(),
-        std::collections::BTreeMap::new(),
-    );
-    let mut sec = "";
-    for l in text.lines() {
-        let t = l.trim();
-        if t.starts_with("Atoms") {
-            sec = "a";
-            continue;
-        }
-        if t.starts_with("Velocities") {
-            sec = "v";
-            continue;
-        }
-        if t.chars().next().is_some_and(|c| c.is_alphabetic()) {
-            sec = "";
-            continue;
-        }
-        let f: Vec<f64> = t
-            .split_whitespace()
-            .filter_map(|s| s.parse().ok())
-            .collect();
-        match sec {
-            "a" if f.len() >= 7 => {
-                x.insert(f[0] as u64, [f[4], f[5], f[6]]);
-            }
-            "v" if f.len() >= 4 => {
-                v.insert(f[0] as u64, [f[1], f[2], f[3]]);
-            }
-            _ => {}
-        }
-    }
-    x.into_iter().map(|(id, xi)| (id, xi, v[&id])).collect()
+    common::peer::scenario(dir, atoms, velocities, steps, gravity, 0.013, "", extra)
 }
 
 /// Runs the exported deck in `deck` with LAMMPS (`run.sh`, one rank); false, with the reason
@@ -152,45 +60,8 @@ fn run_lammps(deck: &Path) -> bool {
 
 /// Runs the scenario here and, exported, in LAMMPS; the final particles of each (None for
 /// LAMMPS when `lmp` is missing, with the reason printed).
-fn both(
-    dir: &Path,
-    scn: &Path,
-) -> (
-    Vec<(u64, [f64; 3], [f64; 3])>,
-    Option<Vec<(u64, [f64; 3], [f64; 3])>>,
-) {
-    let ours = dir.join("ours");
-    let out = run(&[
-        "dem",
-        "run",
-        scn.to_str().unwrap(),
-        "--out",
-        ours.to_str().unwrap(),
-        "--threads",
-        "1",
-        "--json",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mine = read_data(&ours.join("particles.data"));
-    let deck = dir.join("lammps");
-    let out = run(&[
-        "dem",
-        "export",
-        scn.to_str().unwrap(),
-        "--engine",
-        "lammps",
-        "--out",
-        deck.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+fn both(dir: &Path, scn: &Path) -> (Rows, Option<Rows>) {
+    let (mine, deck) = ours_and_export(dir, scn, "lammps");
     for f in ["in.tribospread", "particles.data", "run.sh"] {
         assert!(deck.join(f).is_file(), "{f} written");
     }

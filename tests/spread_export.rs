@@ -11,7 +11,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{bin, fails_with, json, num, run, stdout_ok};
+use common::peer::{export_spread, s};
+use common::{bin, fails_with, json, num, stdout_ok};
 
 /// The example scenario: 200 PREP spheres, a gate, 0.6 mm of travel.
 fn tiny() -> PathBuf {
@@ -19,10 +20,6 @@ fn tiny() -> PathBuf {
         env!("CARGO_MANIFEST_DIR"),
         "/data/spread/scenarios/tiny_spheres.toml"
     ))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// Runs the exported deck in `deck` with LAMMPS on one rank (`run.sh`); false when `lmp` is
@@ -191,31 +188,20 @@ fn a_killed_run_resumed_with_dumps_measures_as_the_uninterrupted_one() {
 fn the_exported_deck_runs_in_lammps_and_measure_reads_its_dumps() {
     let dir = common::fresh_scratch("spread-export-lammps");
     let deck = dir.join("deck");
-    let out = run(&[
-        "spread",
-        "--scenario",
-        s(&tiny()),
-        "--export",
+    export_spread(
+        &tiny(),
         "lammps",
-        s(&deck),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        &deck,
+        &[
+            "read_data particles.data",
+            "region blade_moving block",
+            "move v_bladex NULL NULL",
+            "unfix gate1t1",
+            "dump_modify spread sort id time yes format float %.17g every v_dumpnext",
+            "compute pf all pair/local dist force fx fy fz p1 p2 p3",
+            "write_dump all custom dump.final",
+        ],
     );
-    let input = std::fs::read_to_string(deck.join("in.tribospread")).unwrap();
-    for needle in [
-        "read_data particles.data",
-        "region blade_moving block",
-        "move v_bladex NULL NULL",
-        "unfix gate1t1",
-        "dump_modify spread sort id time yes format float %.17g every v_dumpnext",
-        "compute pf all pair/local dist force fx fy fz p1 p2 p3",
-        "write_dump all custom dump.final",
-    ] {
-        assert!(input.contains(needle), "the deck lacks `{needle}`");
-    }
     assert!(std::fs::read_to_string(deck.join("run.sh"))
         .unwrap()
         .contains("mpirun -np"));
@@ -418,23 +404,16 @@ fn clumps_export_as_rigid_bodies_and_measure_counts_bodies_as_the_run() {
 
     // the exported deck: rigid bodies, and LAMMPS keeps every body whole
     let deck = dir.join("deck");
-    let o = run(&[
-        "spread",
-        "--scenario",
-        s(&tiny_clumps()),
-        "--export",
+    export_spread(
+        &tiny_clumps(),
         "lammps",
-        s(&deck),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let input = std::fs::read_to_string(deck.join("in.tribospread")).unwrap();
-    for needle in [
-        "read_data particles.data fix clumpmol NULL Molecules",
-        "fix clumps members rigid/small molecule infile bodies.txt",
-        "dump spread all custom 1 dump.spread id type radius mass x y z vx vy vz mol",
-    ] {
-        assert!(input.contains(needle), "the deck lacks `{needle}`");
-    }
+        &deck,
+        &[
+            "read_data particles.data fix clumpmol NULL Molecules",
+            "fix clumps members rigid/small molecule infile bodies.txt",
+            "dump spread all custom 1 dump.spread id type radius mass x y z vx vy vz mol",
+        ],
+    );
     let bodies = std::fs::read_to_string(deck.join("bodies.txt")).unwrap();
     let n_clumps: usize = bodies
         .lines()

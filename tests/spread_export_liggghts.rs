@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::{fails_with, json, num, run};
+use common::peer::{export_spread, ours_and_export, s, Rows};
+use common::{fails_with, json, num};
 
 const R: f64 = 50e-6;
 
@@ -35,12 +36,8 @@ fn have_liggghts(what: &str) -> bool {
     true
 }
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// A dem scenario of particles `atoms` (`id type d rho x y z` rows) with `velocities`, the
-/// ball/plate materials and `extra` (walls, contact keys).
+/// A dem scenario of particles `atoms` with `velocities`, the ball/plate materials without
+/// surface energy, `contact` (more `[contact]` keys) and `extra` (walls, other tables).
 fn scenario(
     dir: &Path,
     atoms: &str,
@@ -50,106 +47,12 @@ fn scenario(
     contact: &str,
     extra: &str,
 ) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let n = atoms.lines().filter(|l| !l.trim().is_empty()).count();
-    let data = format!(
-        "test particles\n\n{n} atoms\n1 atom types\n\n-1e-3 1e-3 xlo xhi\n-1e-3 1e-3 ylo yhi\n-1e-3 1e-3 zlo zhi\n\nAtoms # sphere\n\n{atoms}\nVelocities\n\n{velocities}\n"
-    );
-    std::fs::write(dir.join("atoms.data"), data).unwrap();
-    let text = format!(
-        r#"kind = "lammps_data"
-steps = {steps}
-dt = 2e-8
-gravity = [0.0, 0.0, {gravity}]
-[materials.ball]
-density = 7970.0
-youngs_modulus = 193e9
-sim_youngs_modulus = 193e6
-poisson = 0.265
-[materials.plate]
-density = 8060.0
-youngs_modulus = 203e9
-sim_youngs_modulus = 203e6
-poisson = 0.275
-[[pairs]]
-a = "ball"
-b = "ball"
-restitution = 0.5
-sliding_friction = 0.3
-rolling_friction = 0.0
-surface_energy = 0.0
-[[pairs]]
-a = "ball"
-b = "plate"
-restitution = 0.4
-sliding_friction = 0.3
-rolling_friction = 0.0
-surface_energy = 0.0
-[domain]
-lo = [-1e-3, -1e-3, -1e-3]
-hi = [1e-3, 1e-3, 1e-3]
-periodic = [false, false, false]
-[bed]
-file = "atoms.data"
-material = "ball"
-[contact]
-damping = "exact"
-twisting = false
-{contact}
-{extra}
-[output]
-csv_every = 100
-vtk_every = 0
-data_file = true
-"#
-    );
-    let p = dir.join("scenario.toml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// (id, position, velocity) rows of a LAMMPS data file's Atoms and Velocities sections.
-fn read_data(p: &Path) -> Vec<(u64, [f64; 3], [f64; 3])> {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let (mut x, mut v) = (
-        std::collections::BTreeMap::new(),
-        std::collections::BTreeMap::new(),
-    );
-    let mut sec = "";
-    for l in text.lines() {
-        let t = l.trim();
-        if t.starts_with("Atoms") {
-            sec = "a";
-            continue;
-        }
-        if t.starts_with("Velocities") {
-            sec = "v";
-            continue;
-        }
-        if t.chars().next().is_some_and(|c| c.is_alphabetic()) {
-            sec = "";
-            continue;
-        }
-        let f: Vec<f64> = t
-            .split_whitespace()
-            .filter_map(|s| s.parse().ok())
-            .collect();
-        match sec {
-            "a" if f.len() >= 7 => {
-                x.insert(f[0] as u64, [f[4], f[5], f[6]]);
-            }
-            "v" if f.len() >= 4 => {
-                v.insert(f[0] as u64, [f[1], f[2], f[3]]);
-            }
-            _ => {}
-        }
-    }
-    x.into_iter().map(|(id, xi)| (id, xi, v[&id])).collect()
+    common::peer::scenario(dir, atoms, velocities, steps, gravity, 0.0, contact, extra)
 }
 
 /// (id, position, velocity) rows of the deck's `dump.final` (`id type radius mass x y z vx vy vz
 /// ...`).
-fn read_dump(p: &Path) -> Vec<(u64, [f64; 3], [f64; 3])> {
+fn read_dump(p: &Path) -> Rows {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     let mut rows = Vec::new();
     let mut atoms = false;
@@ -174,46 +77,8 @@ fn read_dump(p: &Path) -> Vec<(u64, [f64; 3], [f64; 3])> {
 
 /// Runs the scenario here and, exported, in LIGGGHTS; the final particles of each (None for
 /// LIGGGHTS when it is missing and TRIBOSPREAD_NO_LIGGGHTS=1).
-#[allow(clippy::type_complexity)]
-fn both(
-    dir: &Path,
-    scn: &Path,
-) -> (
-    Vec<(u64, [f64; 3], [f64; 3])>,
-    Option<Vec<(u64, [f64; 3], [f64; 3])>>,
-) {
-    let ours = dir.join("ours");
-    let out = run(&[
-        "dem",
-        "run",
-        s(scn),
-        "--out",
-        s(&ours),
-        "--threads",
-        "1",
-        "--json",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mine = read_data(&ours.join("particles.data"));
-    let deck = dir.join("liggghts");
-    let out = run(&[
-        "dem",
-        "export",
-        s(scn),
-        "--engine",
-        "liggghts",
-        "--out",
-        s(&deck),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+fn both(dir: &Path, scn: &Path) -> (Rows, Option<Rows>) {
+    let (mine, deck) = ours_and_export(dir, scn, "liggghts");
     let input = std::fs::read_to_string(deck.join("in.tribospread")).unwrap();
     assert!(input.contains("pair_style gran model hertz tangential history"));
     if !have_liggghts("the LIGGGHTS run") {
@@ -346,32 +211,21 @@ fn tiny_sjkr() -> PathBuf {
 fn the_exported_spreading_deck_runs_in_liggghts_and_measure_reads_its_dumps() {
     let dir = common::fresh_scratch("liggghts-spread");
     let deck = dir.join("deck");
-    let out = run(&[
-        "spread",
-        "--scenario",
-        s(&tiny_sjkr()),
-        "--export",
+    export_spread(
+        &tiny_sjkr(),
         "liggghts",
-        s(&deck),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        &deck,
+        &[
+            "read_data particles.data",
+            "pair_style gran model hertz tangential history cohesion sjkr",
+            "fix blade_moving all mesh/surface file blade_moving.stl",
+            "move/mesh mesh blade_moving linear",
+            "unfix gate1",
+            "compute pg all pair/gran/local pos id force delta contactPoint",
+            "dump_modify spread sort id every v_dumpnext",
+            "dump final all custom 1 dump.final",
+        ],
     );
-    let input = std::fs::read_to_string(deck.join("in.tribospread")).unwrap();
-    for needle in [
-        "read_data particles.data",
-        "pair_style gran model hertz tangential history cohesion sjkr",
-        "fix blade_moving all mesh/surface file blade_moving.stl",
-        "move/mesh mesh blade_moving linear",
-        "unfix gate1",
-        "compute pg all pair/gran/local pos id force delta contactPoint",
-        "dump_modify spread sort id every v_dumpnext",
-        "dump final all custom 1 dump.final",
-    ] {
-        assert!(input.contains(needle), "the deck lacks `{needle}`");
-    }
     for f in ["blade_closed.stl", "blade_moving.stl"] {
         let stl = std::fs::read_to_string(deck.join(f)).unwrap();
         assert!(stl.starts_with("solid ") && stl.matches("endfacet").count() >= 12);

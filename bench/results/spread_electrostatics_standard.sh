@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Electrostatics off against on at the standard scale with the conductor model (hours per run;
-# resumable: ES_STD_OUT keeps the runs' folders and checkpoints).
+# Electrostatics off against on at the standard scale with the conductor model, PREP (GA:
+# spread_electrostatics_standard_ga.sh). Up to an hour per run, resumable: ES_STD_OUT keeps the
+# runs' folders and checkpoints; the finished runs' summaries are kept in
+# bench/results/runs/spread_electrostatics_standard/ and not re-run.
 source "$(dirname "$0")/_lib.bash"
-PRESETS=${PRESETS:-"prep ga"}
+PRESETS=${PRESETS:-"prep"}
 SEEDS=${SEEDS:-"1 2"}
-echo "## Spreading: electrostatics off against on at the standard scale"
+echo "## Spreading: ${ES_STD_TITLE:-electrostatics off against on at the standard scale}"
 echo
 echo "\`PRESETS=\"$PRESETS\" SEEDS=\"$SEEDS\" bash bench/spread_electrostatics_standard.sh\`: each run"
 echo "\`tribospread spread --preset P --scale standard --seed S [--electrostatics on] --json\`, one"
@@ -23,4 +25,6 @@ echo "runs can show). A row \"not run\" or \"not finished\" is a run this table 
 echo "have: its verdict is not made. Wall time is that of the run's last segment: a resumed run"
 echo "counts only what it computed after its resume."
 echo
-PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" OUT="${ES_STD_OUT:-$WORK/es-std}" bash "$ROOT/bench/spread_electrostatics_standard.sh"
+PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" OUT="${ES_STD_OUT:-$WORK/es-std}" \
+  KEEP="$ROOT/bench/results/runs/spread_electrostatics_standard" \
+  bash "$ROOT/bench/spread_electrostatics_standard.sh"

@@ -15,4 +15,5 @@ echo "plate\", whose PREP runs it shares. The paper's column is its simulated pa
 echo "parameters at 193 GPa); the presets here run at the softened modulus with the scaled γ, so the"
 echo "cohesive rows measure this engine's softened contacts."
 echo
-PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" OUT="${PSUPPLY_OUT:-$WORK/presets_supply}" bash "$ROOT/bench/spread_presets_supply.sh"
+PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" OUT="${PSUPPLY_OUT:-$WORK/presets_supply}" \
+  KEEP="$ROOT/bench/results/runs/spread_presets_supply" bash "$ROOT/bench/spread_presets_supply.sh"

@@ -16,4 +16,5 @@ echo "scale's 1500 bodies (1.6 × 0.5 × 2.2 mm box), 3000 (box 4.4 mm high, 30 
 echo "(6.6 mm, 40 ms) and 6000 (8.8 mm, 50 ms). The sub-windows are four equal parts of the window"
 echo "along the travel."
 echo
-SEEDS="$SEEDS" BIN="$BIN" OUT="${SUPPLY_OUT:-$WORK/supply}" bash "$ROOT/bench/spread_supply.sh"
+SEEDS="$SEEDS" BIN="$BIN" OUT="${SUPPLY_OUT:-$WORK/supply}" \
+  KEEP="$ROOT/bench/results/runs/spread_supply" bash "$ROOT/bench/spread_supply.sh"

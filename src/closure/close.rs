@@ -330,8 +330,10 @@ fn prepend(reason: &mut String, first: String) {
     };
 }
 
-/// Mean and sd over the seeds of each configuration (or why a configuration could not run).
-fn run_means(
+/// Mean and sd over the seeds of each configuration (or why a configuration could not run), one
+/// entry per observable of `obs` in its internal unit; the runs of every configuration go to
+/// `exec` at once.
+pub(crate) fn run_means(
     sim: &dyn Simulator,
     exec: &dyn Executor,
     configs: &[ModelConfig],

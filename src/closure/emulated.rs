@@ -289,24 +289,32 @@ type Stored = BTreeMap<(String, u64, u64), Observables>;
 const TRAINING_FORMAT: &str = "tribospread emulator training runs 1";
 const EMULATOR_FORMAT: &str = "tribospread emulator hyperparameters 1";
 
-/// Reads `dir/training.json` (absent: nothing stored). The base simulator and the declared
-/// model must be those of this loop.
-fn load_training(dir: &Path, base: &str, powder: &PowderModel) -> Result<Stored, String> {
-    let path = dir.join("training.json");
-    let mut out = Stored::new();
+/// Reads a stored file of the emulator folder, `None` when it is absent: its name for messages
+/// and its JSON, whose `format` must be `format`.
+fn read_stored(path: &Path, format: &str) -> Result<Option<(String, Value)>, String> {
     if !path.exists() {
-        return Ok(out);
+        return Ok(None);
     }
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
     let v: Value = serde_json::from_str(&text)
         .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
     let fmt = field(&v, "format", &name)?;
-    if fmt.as_str() != Some(TRAINING_FORMAT) {
+    if fmt.as_str() != Some(format) {
         return Err(format!(
-            "{name}: format is {fmt}, not \"{TRAINING_FORMAT}\" (not a file of tribospread's emulator)"
+            "{name}: format is {fmt}, not \"{format}\" (not a file of tribospread's emulator)"
         ));
     }
+    Ok(Some((name, v)))
+}
+
+/// Reads `dir/training.json` (absent: nothing stored). The base simulator and the declared
+/// model must be those of this loop.
+fn load_training(dir: &Path, base: &str, powder: &PowderModel) -> Result<Stored, String> {
+    let mut out = Stored::new();
+    let Some((name, v)) = read_stored(&dir.join("training.json"), TRAINING_FORMAT)? else {
+        return Ok(out);
+    };
     let b = field(&v, "base_simulator", &name)?.as_str().unwrap_or("");
     if b != base {
         return Err(format!(
@@ -448,20 +456,9 @@ type StoredHyper = BTreeMap<(String, String), Hyper>;
 
 /// Reads `dir/emulator.json` (absent: none). Returns the fingerprint and the hyperparameters.
 fn load_hyper(dir: &Path) -> Result<Option<(String, String, StoredHyper)>, String> {
-    let path = dir.join("emulator.json");
-    if !path.exists() {
+    let Some((name, v)) = read_stored(&dir.join("emulator.json"), EMULATOR_FORMAT)? else {
         return Ok(None);
-    }
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-    let v: Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{name}: line {}: not JSON: {e}", e.line()))?;
-    let fmt = field(&v, "format", &name)?;
-    if fmt.as_str() != Some(EMULATOR_FORMAT) {
-        return Err(format!(
-            "{name}: format is {fmt}, not \"{EMULATOR_FORMAT}\" (not a file of tribospread's emulator)"
-        ));
-    }
+    };
     let fp = field(&v, "training_fingerprint", &name)?
         .as_str()
         .ok_or_else(|| format!("{name}: training_fingerprint: expected a string"))?

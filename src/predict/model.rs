@@ -1,8 +1,7 @@
 //! The prediction chain over oxide thickness (module doc of [`crate::predict`]).
 
-use crate::closure::{
-    Effect, Executor, ModelConfig, Observable, Observables, PowderModel, RunRequest, Simulator,
-};
+use crate::closure::close::run_means;
+use crate::closure::{Effect, Executor, ModelConfig, Observable, PowderModel, Simulator};
 use crate::cohesion::vdw_laws;
 use crate::oxide::{self, sig, LawKind, Plate, Powder, ThicknessLaw};
 use dem::laws::charge as ch;
@@ -638,40 +637,25 @@ fn spreading_at(
     seeds: &[u64],
 ) -> Vec<Result<[(f64, f64); 2], String>> {
     let declared = ModelConfig::declared(model.clone());
-    let runs: Vec<RunRequest> = qms
+    let configs: Vec<ModelConfig> = qms
         .iter()
-        .flat_map(|&q| {
-            let config = if q > 0.0 {
+        .map(|&q| {
+            if q > 0.0 {
                 declared.with(Effect::ElectrostaticCharge, q)
             } else {
                 declared.clone()
-            };
-            seeds.iter().map(move |&s| RunRequest {
-                config: config.clone(),
-                seed: s,
-            })
+            }
         })
         .collect();
-    let results = exec.run(sim, &runs);
-    results
-        .chunks(seeds.len().max(1))
-        .map(|chunk| {
-            let sets = chunk
-                .iter()
-                .cloned()
-                .collect::<Result<Vec<Observables>, String>>()?;
-            let mean = Observables::mean(&sets);
-            let sd = Observables::sd(&sets);
-            let n = sets.len() as f64;
+    let obs = [Observable::PackingDensity, Observable::Sa];
+    let n = seeds.len() as f64;
+    run_means(sim, exec, &configs, seeds, &obs)
+        .into_iter()
+        .map(|r| {
+            let (mean, sd) = r?;
             let mut out = [(0.0, 0.0); 2];
-            for (k, o) in [Observable::PackingDensity, Observable::Sa]
-                .into_iter()
-                .enumerate()
-            {
-                let m = mean
-                    .get(o)
-                    .ok_or_else(|| format!("the simulator gave no {o}"))?;
-                let s = sd.get(o).unwrap_or(0.0) / n.sqrt();
+            for (k, o) in obs.into_iter().enumerate() {
+                let (m, s) = (mean[k], sd[k] / n.sqrt());
                 out[k] = (o.to_display(m), o.to_display(m + s) - o.to_display(m));
             }
             Ok(out)

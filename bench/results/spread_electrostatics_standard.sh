@@ -10,7 +10,8 @@ echo "## Spreading: ${ES_STD_TITLE:-electrostatics off against on at the standar
 echo
 echo "\`PRESETS=\"$PRESETS\" SEEDS=\"$SEEDS\" bash bench/spread_electrostatics_standard.sh\`: each run"
 echo "\`tribospread spread --preset P --scale standard --seed S [--electrostatics on] --json\`, one"
-echo "thread, checkpointed every 300 s of wall time and resumed after a kill. The standard scale: 6000"
+echo "thread (a run resumed on a freer machine may use two: the result does not depend on the"
+echo "thread count), checkpointed every 300 s of wall time and resumed after a kill. The standard scale: 6000"
 echo "bodies with their shape mix as multi-sphere clumps, 1 mm between glass walls, 5 mm of travel,"
 echo "E_sim 5 MPa with the cohesion scaling (γ and the in-contact electrostatic attractions scaled by"
 echo "the same factor; the long-range Coulomb force is not). With electrostatics on: the conductor"

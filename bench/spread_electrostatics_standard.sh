@@ -27,9 +27,9 @@ OUT=${OUT:-$(mktemp -d)}
 CHECKPOINT_S=${CHECKPOINT_S:-300}
 KEEP=${KEEP:-}
 mkdir -p "$OUT"
-valid() { [ -s "$1" ] && jq -e '.packing_density_pct' "$1" >/dev/null 2>&1; }
-# the record: its finished runs count as run; a finished run goes into it
-keep() { [ -n "$KEEP" ] && valid "$1" && mkdir -p "$KEEP" && cp "$1" "$KEEP/"; }
+# valid_summary, and keep_summary (a finished run goes into the record KEEP)
+source bench/_variants.bash
+valid() { valid_summary "$1"; }
 kept_runs=()
 if [ -n "$KEEP" ]; then
   for p in $PRESETS; do
@@ -57,7 +57,7 @@ if [ -z "${TABLE_ONLY:-}" ]; then
         [ -s "$run/spread.checkpoint" ] && args+=(--resume)
         RAYON_NUM_THREADS=1 "$BIN" "${args[@]}" >"$run.json" 2>"$run.err" ||
           { failed=1; echo "$p $mode seed $s: $(tail -n 1 "$run.err")" >&2; }
-        keep "$run.json"
+        keep_summary "$run.json"
       done
     done
   done
@@ -83,7 +83,7 @@ for p in $PRESETS; do
 done
 for p in $PRESETS; do
   for s in $SEEDS; do
-    for mode in off on; do keep "$OUT/$p-$mode-$s.json" || true; done
+    for mode in off on; do keep_summary "$OUT/$p-$mode-$s.json"; done
   done
 done
 if [ ${#kept_runs[@]} -gt 0 ]; then

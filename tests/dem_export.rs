@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::fails_with;
-use common::peer::{ours_and_export, read_data, Rows};
+
+use common::peer::{dem_export_refuses, ours_and_export, read_data, Rows};
 
 const R: f64 = 50e-6;
 
@@ -151,17 +151,8 @@ fn export_refuses_what_lammps_cannot_express() {
             text = text.replace("rolling_friction = 0.0", "rolling_friction = 0.1");
         }
         std::fs::write(&scn, text).unwrap();
-        let out = dir.join("deck");
-        fails_with(
-            &[
-                "dem",
-                "export",
-                scn.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            &["cannot export to LAMMPS", needle],
-        );
+        let deck = dir.join("deck");
+        dem_export_refuses(&scn, "lammps", &deck, "cannot export to LAMMPS", needle);
     }
 }
 

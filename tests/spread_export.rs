@@ -11,7 +11,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::peer::{export_spread, s};
+use common::peer::{export_spread, s, spread_export_refuses};
 use common::{bin, fails_with, json, num, stdout_ok};
 
 /// The example scenario: 200 PREP spheres, a gate, 0.6 mm of travel.
@@ -232,55 +232,44 @@ fn the_exported_deck_runs_in_lammps_and_measure_reads_its_dumps() {
 fn export_refuses_what_lammps_cannot_express_naming_the_key() {
     let dir = common::fresh_scratch("spread-export-refuse");
     let base = std::fs::read_to_string(tiny()).unwrap();
-    for (edit, key) in [
-        (
-            ("[powder]\n", "electrostatics = \"on\"\n[powder]\n"),
-            "'electrostatics'",
-        ),
-        (
+    spread_export_refuses(
+        &dir,
+        &base,
+        "lammps",
+        "cannot export to LAMMPS",
+        &[
             (
-                "[powder]\n",
-                "[capillary]\nrelative_humidity = 0.4\n[powder]\n",
+                ("[powder]\n", "electrostatics = \"on\"\n[powder]\n"),
+                "'electrostatics'",
             ),
-            "'capillary.relative_humidity'",
-        ),
-        (
             (
-                "[powder]\n",
-                "[powder]\ncohesion = \"sjkr\"\ncohesion_energy_density_j_m3 = 1e5\n",
+                (
+                    "[powder]\n",
+                    "[capillary]\nrelative_humidity = 0.4\n[powder]\n",
+                ),
+                "'capillary.relative_humidity'",
             ),
-            "'powder.cohesion'",
-        ),
-        (
-            ("rolling_friction = 0.0", "rolling_friction = 0.12"),
-            "'powder.rolling_friction'",
-        ),
-        (
-            ("shape = \"spheres\"", "shape = \"prep\""),
-            "'powder.clump_mass'",
-        ),
-        (
-            ("[domain]\n", "[domain]\nlocal_damping = 0.03\n"),
-            "'domain.local_damping'",
-        ),
-    ] {
-        let text = base.replacen(edit.0, edit.1, 1);
-        assert_ne!(text, base, "the edit {edit:?} applies");
-        let scn = dir.join("refused.toml");
-        std::fs::write(&scn, text).unwrap();
-        fails_with(
-            &[
-                "spread",
-                "--scenario",
-                s(&scn),
-                "--export",
-                "lammps",
-                s(&dir.join("deck")),
-            ],
-            &["cannot export to LAMMPS", key],
-        );
-        assert!(!dir.join("deck").join("in.tribospread").exists());
-    }
+            (
+                (
+                    "[powder]\n",
+                    "[powder]\ncohesion = \"sjkr\"\ncohesion_energy_density_j_m3 = 1e5\n",
+                ),
+                "'powder.cohesion'",
+            ),
+            (
+                ("rolling_friction = 0.0", "rolling_friction = 0.12"),
+                "'powder.rolling_friction'",
+            ),
+            (
+                ("shape = \"spheres\"", "shape = \"prep\""),
+                "'powder.clump_mass'",
+            ),
+            (
+                ("[domain]\n", "[domain]\nlocal_damping = 0.03\n"),
+                "'domain.local_damping'",
+            ),
+        ],
+    );
     // rolling friction exports with the sds law, its spring and dashpot written as given
     let sds = base.replacen(
         "rolling_friction = 0.0",

@@ -13,15 +13,17 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::peer::{export_spread, ours_and_export, s, Rows};
-use common::{fails_with, json, num};
+use common::peer::{
+    dem_export_refuses, export_spread, ours_and_export, s, spread_export_refuses, Rows,
+};
+use common::{json, num};
 
 const R: f64 = 50e-6;
 
 /// Whether `liggghts` can be run; panics without it unless TRIBOSPREAD_NO_LIGGGHTS=1.
 fn have_liggghts(what: &str) -> bool {
     let ok = Command::new("liggghts")
-        .arg("-h")
+        .args(["-log", "none", "-h"])
         .stdin(std::process::Stdio::null())
         .output()
         .is_ok();
@@ -271,51 +273,40 @@ fn the_exported_spreading_deck_runs_in_liggghts_and_measure_reads_its_dumps() {
 fn export_refuses_what_liggghts_cannot_express_naming_the_key() {
     let dir = common::fresh_scratch("liggghts-refuse");
     let base = std::fs::read_to_string(tiny_sjkr()).unwrap();
-    for (edit, key) in [
-        (
-            ("[powder]\n", "electrostatics = \"on\"\n[powder]\n"),
-            "'electrostatics'",
-        ),
-        (
+    spread_export_refuses(
+        &dir,
+        &base,
+        "liggghts",
+        "cannot export to LIGGGHTS",
+        &[
             (
-                "[powder]\n",
-                "[capillary]\nrelative_humidity = 0.4\n[powder]\n",
+                ("[powder]\n", "electrostatics = \"on\"\n[powder]\n"),
+                "'electrostatics'",
             ),
-            "'capillary.relative_humidity'",
-        ),
-        (
             (
-                "cohesion = \"sjkr\"\ncohesion_energy_density_j_m3 = 1e5\n",
-                "cohesion = \"dmt\"\n",
+                (
+                    "[powder]\n",
+                    "[capillary]\nrelative_humidity = 0.4\n[powder]\n",
+                ),
+                "'capillary.relative_humidity'",
             ),
-            "'powder.cohesion'",
-        ),
-        (
-            ("shape = \"spheres\"", "shape = \"prep\""),
-            "'powder.shape'",
-        ),
-        (
-            ("[domain]\n", "[domain]\nlocal_damping = 0.02\n"),
-            "'domain.local_damping'",
-        ),
-    ] {
-        let text = base.replacen(edit.0, edit.1, 1);
-        assert_ne!(text, base, "the edit {edit:?} applies");
-        let scn = dir.join("refused.toml");
-        std::fs::write(&scn, text).unwrap();
-        fails_with(
-            &[
-                "spread",
-                "--scenario",
-                s(&scn),
-                "--export",
-                "liggghts",
-                s(&dir.join("deck")),
-            ],
-            &["cannot export to LIGGGHTS", key],
-        );
-        assert!(!dir.join("deck").join("in.tribospread").exists());
-    }
+            (
+                (
+                    "cohesion = \"sjkr\"\ncohesion_energy_density_j_m3 = 1e5\n",
+                    "cohesion = \"dmt\"\n",
+                ),
+                "'powder.cohesion'",
+            ),
+            (
+                ("shape = \"spheres\"", "shape = \"prep\""),
+                "'powder.shape'",
+            ),
+            (
+                ("[domain]\n", "[domain]\nlocal_damping = 0.02\n"),
+                "'domain.local_damping'",
+            ),
+        ],
+    );
     // the dem deck: DMT cohesion and van der Waals are refused by name
     let atoms = format!("1 1 {} 7970 0 0 {}\n", 2.0 * R, R + 1e-7);
     for (contact, needle) in [
@@ -336,18 +327,8 @@ fn export_refuses_what_liggghts_cannot_express_naming_the_key() {
             text = text.replace("rolling_friction = 0.0", "rolling_friction = 0.1");
         }
         std::fs::write(&scn, text).unwrap();
-        fails_with(
-            &[
-                "dem",
-                "export",
-                s(&scn),
-                "--engine",
-                "liggghts",
-                "--out",
-                s(&dir.join("deck")),
-            ],
-            &["cannot export to LIGGGHTS", needle],
-        );
+        let deck = dir.join("deck");
+        dem_export_refuses(&scn, "liggghts", &deck, "cannot export to LIGGGHTS", needle);
     }
     let scn = scenario(
         &dir.join("dmt"),
@@ -362,16 +343,6 @@ fn export_refuses_what_liggghts_cannot_express_naming_the_key() {
         .unwrap()
         .replace("surface_energy = 0.0", "surface_energy = 0.013");
     std::fs::write(&scn, text).unwrap();
-    fails_with(
-        &[
-            "dem",
-            "export",
-            s(&scn),
-            "--engine",
-            "liggghts",
-            "--out",
-            s(&dir.join("deck")),
-        ],
-        &["cannot export to LIGGGHTS", "DMT"],
-    );
+    let deck = dir.join("deck");
+    dem_export_refuses(&scn, "liggghts", &deck, "cannot export to LIGGGHTS", "DMT");
 }

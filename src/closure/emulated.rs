@@ -1302,6 +1302,28 @@ mod tests {
         (declared, targets)
     }
 
+    /// [`close_loop_emulated`] run serially with no uncertainty file, unwrapped.
+    fn serial(
+        sim: &dyn Simulator,
+        declared: &ModelConfig,
+        targets: &[MeasuredValue],
+        opts: &LoopOptions,
+        eo: &EmulatorOptions,
+        progress: &dyn Fn(&str),
+    ) -> (LoopReport, Emulators) {
+        close_loop_emulated(
+            sim,
+            &SerialExecutor,
+            declared,
+            targets,
+            None,
+            opts,
+            eo,
+            progress,
+        )
+        .unwrap()
+    }
+
     fn scratch(tag: &str) -> PathBuf {
         let d =
             std::env::temp_dir().join(format!("tribospread-emulated-{tag}-{}", std::process::id()));
@@ -1380,28 +1402,8 @@ mod tests {
         };
         let lines = std::sync::Mutex::new(Vec::new());
         let progress = |l: &str| lines.lock().unwrap().push(l.to_string());
-        let (r1, e1) = close_loop_emulated(
-            &sim,
-            &SerialExecutor,
-            &declared,
-            &targets,
-            None,
-            &opts,
-            &eo,
-            &progress,
-        )
-        .unwrap();
-        let (r2, e2) = close_loop_emulated(
-            &sim,
-            &SerialExecutor,
-            &declared,
-            &targets,
-            None,
-            &opts,
-            &eo,
-            &progress,
-        )
-        .unwrap();
+        let (r1, e1) = serial(&sim, &declared, &targets, &opts, &eo, &progress);
+        let (r2, e2) = serial(&sim, &declared, &targets, &opts, &eo, &progress);
         let (a, b) = (r1.emulator.unwrap(), r2.emulator.unwrap());
         assert!(!a.hyperparameters_reused && b.hyperparameters_reused);
         assert_eq!(b.runs_reused, 2 + 2 * 6 * 2);
@@ -1452,18 +1454,7 @@ mod tests {
                 refine_rounds: rounds,
                 ..EmulatorOptions::default()
             };
-            close_loop_emulated(
-                &sim,
-                &SerialExecutor,
-                &declared,
-                &targets,
-                None,
-                &opts,
-                &eo,
-                &|_: &str| {},
-            )
-            .unwrap()
-            .0
+            serial(&sim, &declared, &targets, &opts, &eo, &|_: &str| {}).0
         };
         let (once, refined) = (run(0), run(4));
         let (e0, e1) = (once.emulator.unwrap(), refined.emulator.unwrap());
@@ -1539,17 +1530,7 @@ mod tests {
             points: 4,
             ..EmulatorOptions::default()
         };
-        let (r, e) = close_loop_emulated(
-            &sim,
-            &SerialExecutor,
-            &declared,
-            &targets,
-            None,
-            &opts,
-            &eo,
-            &|_| {},
-        )
-        .unwrap();
+        let (r, e) = serial(&sim, &declared, &targets, &opts, &eo, &|_| {});
         let c = &r.candidates[0];
         let pred = e.predict(Effect::Friction, c.fitted).unwrap();
         let (mut d, mut plain) = (0.0, 0.0);
@@ -1599,17 +1580,14 @@ mod tests {
             candidates: vec![Effect::Friction, Effect::Shape],
             ..LoopOptions::default()
         };
-        let (r, e) = close_loop_emulated(
+        let (r, e) = serial(
             &sim,
-            &SerialExecutor,
             &declared,
             &targets,
-            None,
             &opts,
             &EmulatorOptions::default(),
             &|_| {},
-        )
-        .unwrap();
+        );
         let f = &r.candidates[0];
         assert_eq!(r.chosen, Some(Effect::Friction), "{}", r.verdict);
         assert!(f.reason.contains("the simulator failed at"), "{}", f.reason);

@@ -107,15 +107,7 @@ pub fn ours_and_export(dir: &Path, scn: &Path, engine: &str) -> (Rows, PathBuf) 
     );
     let mine = read_data(&ours.join("particles.data"));
     let deck = dir.join(engine);
-    let out = run(&[
-        "dem",
-        "export",
-        s(scn),
-        "--engine",
-        engine,
-        "--out",
-        s(&deck),
-    ]);
+    let out = run(&dem_export_args(scn, engine, &deck));
     assert!(
         out.status.success(),
         "{}",
@@ -184,4 +176,57 @@ pub fn export_spread(scenario: &Path, engine: &str, deck: &Path, needles: &[&str
         assert!(input.contains(needle), "the deck lacks `{needle}`");
     }
     input
+}
+
+/// Each `(find, replace)` edit of the spreading set-up `base`, applied alone, makes
+/// `spread --export ENGINE` refuse with `banner` and the edit's key, writing no input deck
+/// (the scenarios and decks go into `dir`).
+pub fn spread_export_refuses(
+    dir: &Path,
+    base: &str,
+    engine: &str,
+    banner: &str,
+    edits: &[((&str, &str), &str)],
+) {
+    for &(edit, key) in edits {
+        let text = base.replacen(edit.0, edit.1, 1);
+        assert_ne!(text, base, "the edit {edit:?} applies");
+        let scn = dir.join("refused.toml");
+        std::fs::write(&scn, text).unwrap();
+        let deck = dir.join("deck");
+        super::fails_with(
+            &[
+                "spread",
+                "--scenario",
+                s(&scn),
+                "--export",
+                engine,
+                s(&deck),
+            ],
+            &[banner, key],
+        );
+        assert!(
+            !deck.join("in.tribospread").exists(),
+            "{key}: a deck was written"
+        );
+    }
+}
+
+/// `dem export` of the scenario `scn` for `engine` into `deck` fails with the refusal `banner`
+/// and `needle` in its one-line error.
+pub fn dem_export_refuses(scn: &Path, engine: &str, deck: &Path, banner: &str, needle: &str) {
+    super::fails_with(&dem_export_args(scn, engine, deck), &[banner, needle]);
+}
+
+/// The arguments of `dem export SCN --engine ENGINE --out DECK`.
+fn dem_export_args<'a>(scn: &'a Path, engine: &'a str, deck: &'a Path) -> [&'a str; 7] {
+    [
+        "dem",
+        "export",
+        s(scn),
+        "--engine",
+        engine,
+        "--out",
+        s(deck),
+    ]
 }

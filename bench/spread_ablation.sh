@@ -57,20 +57,12 @@ echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for v in "${variants[@]}"; do
   name=${v%%|*}
   for s in $SEEDS; do
-    f="$OUT/$name-s$s.json"
-    if valid_summary "$f"; then
-      jq -r --arg v "$name" --arg s "$s" '
-        def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-        "| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
-    else
-      echo "| $name | | | | | $s | failed: $(tail -n 1 "$OUT/$name-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | |"
-    fi
+    summary_row "$OUT/$name-s$s" "| $name | | | | | $s |" " | | | | | |" \
+      '"| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' \
+      --arg v "$name" --arg s "$s"
   done
 done
-if [ ${#reused[@]} -gt 0 ]; then
-  echo
-  echo "Read back from the summaries an earlier run of this script left in OUT (not re-run): ${reused[*]}."
-fi
+reused_note
 echo
 echo "| variant | seeds | packing (%) mean ± sd | change from PREP (points) ± standard error | Sa (µm) | avalanche (°) |"
 echo "|---|---|---|---|---|---|"

@@ -12,7 +12,10 @@
 #                                          SEEDS="1 2" BIN=target/release/tribospread OUT=folder;
 #                                          a valid summary already in OUT is reused; TABLE_ONLY=1
 #                                          runs nothing and tabulates what OUT holds; KEEP=folder
-#                                          the record of finished runs, bench/_variants.bash)
+#                                          the record of finished runs, bench/_variants.bash;
+#                                          COHESION_SCALING=washino_limits (or off) sets
+#                                          `[domain] cohesion_scaling` in every scenario,
+#                                          default: the presets' own, washino)
 # Cost, one core: 4–8 min per run, 20–25 min for P-shape and GA with their clumps.
 # With GA and PREP both run, a line gives GA − PREP against the measured difference.
 set -uo pipefail
@@ -24,7 +27,10 @@ fi
 PRESETS=${PRESETS:-"prep p-size p-shape p-friction p-cohesion"}
 SEEDS=${SEEDS:-"1 2"}
 OUT=${OUT:-$(mktemp -d)}
+COHESION_SCALING=${COHESION_SCALING:-}
 mkdir -p "$OUT"
+scaling_key=""
+[ -n "$COHESION_SCALING" ] && scaling_key="cohesion_scaling = \"$COHESION_SCALING\""
 source bench/_variants.bash
 failed=0
 reused=()
@@ -38,6 +44,7 @@ travel_m = 0.005
 pile_particles = 4500
 pile_height_m = 0.0066
 settle_time_s = 0.04
+$scaling_key
 [measure]
 window_start_frac = 0.48
 window_end_frac = 0.1
@@ -50,21 +57,18 @@ echo "| preset | seed | packing (%) | packing per sub-window along the travel (%
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for p in $PRESETS; do
   for s in $SEEDS; do
-    f="$OUT/$p-s$s.json"
-    if valid_summary "$f"; then
-      jq -r --arg v "$p" --arg s "$s" '
-        def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-        "| \($v) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' "$f"
-    elif [ -n "${TABLE_ONLY:-}" ]; then
-      echo "| $p | $s | not run | | | | | | | |"
-    else
-      echo "| $p | $s | failed: $(tail -n 1 "$OUT/$p-s$s.err" 2>/dev/null | tr '|' '/' | cut -c1-200) | | | | | | | |"
-    fi
+    summary_row "$OUT/$p-s$s" "| $p | $s |" " | | | | | | | |" \
+      '"| \($v) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' \
+      --arg v "$p" --arg s "$s"
   done
 done
-if [ ${#reused[@]} -gt 0 ]; then
+reused_note
+if [ -n "$COHESION_SCALING" ]; then
+  laws=$(for p in $PRESETS; do for s in $SEEDS; do
+    valid_summary "$OUT/$p-s$s.json" && jq -r '.cohesion_scaling.law' "$OUT/$p-s$s.json"
+  done; done | sort | uniq -c | awk '{printf "%s%s (%d runs)", (NR > 1 ? ", " : ""), $2, $1}')
   echo
-  echo "Read back from the summaries an earlier run of this script left in OUT${KEEP:+ or in its record of finished runs}, not re-run: ${reused[*]}."
+  echo "Cohesion scaling asked for: $COHESION_SCALING; in the runs' summaries: ${laws:-none finished}."
 fi
 if [ ${#missing[@]} -gt 0 ]; then
   echo
@@ -83,7 +87,9 @@ packing, exp = {}, {}
 for p in presets:
     r = runs(out, p, seeds)
     if not r:
-        print(f"| {p} | 0 | {'not run' if os.environ.get('TABLE_ONLY') else 'failed'} | | | |")
+        err = [f"{out}/{p}-s{s}.err" for s in seeds]
+        err = any(os.path.exists(f) and os.path.getsize(f) > 0 for f in err)
+        print(f"| {p} | 0 | {'failed' if err or not os.environ.get('TABLE_ONLY') else 'not run'} | | | |")
         continue
     packing[p] = [j["packing_density_pct"] for j in r]
     m, sd, n = ms(packing[p])
@@ -96,10 +102,19 @@ for p in presets:
     if paper is not None:
         rows.append((p, m, paper))
 print()
-if "ga" in packing and "prep" in packing:
-    e = "" if None in (exp["ga"], exp["prep"]) else (
-        f"; measured {exp['ga']} − {exp['prep']} = {exp['ga'] - exp['prep']:+.1f} points (the paper's powder beds)")
-    print(f"GA − PREP: {change(packing['ga'], packing['prep'])} points here (± its standard error){e}.")
+# each powder against PREP, beside the same difference in the paper's powder beds (GA) or in its
+# simulation (the virtual powders)
+sim = {p: m for p, _, m in rows}
+for p in presets:
+    if p == "prep" or p not in packing or "prep" not in packing:
+        continue
+    if p == "ga":
+        name, e = "GA", "" if None in (exp["ga"], exp["prep"]) else (
+            f"; measured {exp['ga']} − {exp['prep']} = {exp['ga'] - exp['prep']:+.1f} points (the paper's powder beds)")
+    else:
+        name, e = p, "" if p not in sim or "prep" not in sim else (
+            f"; the paper's simulation {sim[p]} − {sim['prep']} = {sim[p] - sim['prep']:+.1f} points")
+    print(f"{name} − PREP: {change(packing[p], packing['prep'])} points here (± its standard error){e}.")
     print()
 if len(rows) > 1:
     here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))

@@ -41,7 +41,7 @@ pub struct Args {
     /// Electrostatics: off or on.
     #[arg(long)]
     pub electrostatics: Option<String>,
-    /// Scale: quick (< 2 min), standard (to compare with the paper) or full.
+    /// Scale: quick (minutes: PREP 2–4, GA with its clumps 4–25, one thread), standard (to compare with the paper; 10–40 min off) or full (hours).
     #[arg(long)]
     pub scale: Option<String>,
     /// Random seed of the insertion.

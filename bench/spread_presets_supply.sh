@@ -15,7 +15,9 @@
 #                                          the record of finished runs, bench/_variants.bash;
 #                                          COHESION_SCALING=washino_limits (or off) sets
 #                                          `[domain] cohesion_scaling` in every scenario,
-#                                          default: the presets' own, washino)
+#                                          default: the presets' own, washino;
+#                                          SIM_E=Pa sets `[domain] sim_youngs_modulus_pa`,
+#                                          default: the scale's, 5 MPa)
 # Cost, one core: 4–8 min per run, 20–25 min for P-shape and GA with their clumps.
 # With GA and PREP both run, a line gives GA − PREP against the measured difference.
 set -uo pipefail
@@ -28,9 +30,12 @@ PRESETS=${PRESETS:-"prep p-size p-shape p-friction p-cohesion"}
 SEEDS=${SEEDS:-"1 2"}
 OUT=${OUT:-$(mktemp -d)}
 COHESION_SCALING=${COHESION_SCALING:-}
+SIM_E=${SIM_E:-}
 mkdir -p "$OUT"
 scaling_key=""
 [ -n "$COHESION_SCALING" ] && scaling_key="cohesion_scaling = \"$COHESION_SCALING\""
+modulus_key=""
+[ -n "$SIM_E" ] && modulus_key="sim_youngs_modulus_pa = $SIM_E"
 source bench/_variants.bash
 failed=0
 reused=()
@@ -45,6 +50,7 @@ pile_particles = 4500
 pile_height_m = 0.0066
 settle_time_s = 0.04
 $scaling_key
+$modulus_key
 [measure]
 window_start_frac = 0.48
 window_end_frac = 0.1
@@ -69,6 +75,13 @@ if [ -n "$COHESION_SCALING" ]; then
   done; done | sort | uniq -c | awk '{printf "%s%s (%d runs)", (NR > 1 ? ", " : ""), $2, $1}')
   echo
   echo "Cohesion scaling asked for: $COHESION_SCALING; in the runs' summaries: ${laws:-none finished}."
+fi
+if [ -n "$SIM_E" ]; then
+  moduli=$(for p in $PRESETS; do for s in $SEEDS; do
+    valid_summary "$OUT/$p-s$s.json" && jq -r '.setup.youngs_modulus_simulated_Pa' "$OUT/$p-s$s.json"
+  done; done | sort | uniq -c | awk '{printf "%s%s Pa (%d runs)", (NR > 1 ? ", " : ""), $2, $1}')
+  echo
+  echo "Softened modulus asked for: $SIM_E Pa; in the runs' summaries: ${moduli:-none finished}."
 fi
 if [ ${#missing[@]} -gt 0 ]; then
   echo

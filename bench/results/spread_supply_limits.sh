@@ -2,7 +2,8 @@
 # PREP, P-cohesion and GA laid on the bare plate from an ample pile with the cohesion scaling
 # `washino_limits` (Washino's γ_sim in the normal force, the physical pull-off in the sliding,
 # twisting and rolling limits): the set-up of the presets from an ample pile, with the scaling
-# that came closest to the physical modulus on the cohesive heap and the small spread.
+# that came closest to the physical modulus on the cohesive heap and the small spread; then GA and
+# PREP again at a four times stiffer softened modulus (GA trips the overlap guard at 5 MPa).
 source "$(dirname "$0")/_lib.bash"
 PRESETS=${PRESETS:-"p-cohesion prep ga"}
 SEEDS=${SEEDS:-"1 2 3"}
@@ -24,3 +25,16 @@ echo
 COHESION_SCALING=washino_limits PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" \
   OUT="${LSUPPLY_OUT:-$WORK/supply_limits}" \
   KEEP="$ROOT/bench/results/runs/spread_supply_limits" bash "$ROOT/bench/spread_presets_supply.sh" || true
+STIFF_PRESETS=${STIFF_PRESETS:-"prep ga"}
+STIFF_SEEDS=${STIFF_SEEDS:-"1 2"}
+echo
+echo "### At E_sim 20 MPa"
+echo
+echo "\`SIM_E=2e7 COHESION_SCALING=washino_limits PRESETS=\"$STIFF_PRESETS\" SEEDS=\"$STIFF_SEEDS\" bash bench/spread_presets_supply.sh\`:"
+echo "the same set-up at a softened modulus of 20 MPa (overlaps at a given force (20/5)^⅔ = 2.5×"
+echo "smaller than at 5 MPa, a shorter time step, γ_sim by Washino's rule of the new modulus),"
+echo "for GA, which trips the overlap guard at 5 MPa, and PREP at the same modulus to compare it with."
+echo
+SIM_E=2e7 COHESION_SCALING=washino_limits PRESETS="$STIFF_PRESETS" SEEDS="$STIFF_SEEDS" BIN="$BIN" \
+  OUT="${LSUPPLY_STIFF_OUT:-$WORK/supply_limits_20mpa}" \
+  KEEP="$ROOT/bench/results/runs/spread_supply_limits_20mpa" bash "$ROOT/bench/spread_presets_supply.sh" || true

@@ -4,66 +4,80 @@
 # case conductor_field (GA's film, bipolar 1e-5 C/kg, one thread, STEPS=290: the last step 40
 # steps after the last field evaluation, inside a hold, not at a refresh): the field of the
 # other charges held for `[field] update_every` = 50 steps (the default), and the induced dipoles
-# held over `[field.conductors] dipole_every` = m of those evaluations, against the run that
-# recomputes both every step (update_every = 1). Per case: the field stage's timer, its
+# held over `[field.conductors] dipole_every` = m of those evaluations, and the lean set (held,
+# the network solve at `[charge] tolerance` = 1e-4, the dipoles within 1 largest diameter),
+# against the run that recomputes both every step (update_every = 1). Per case: the field stage's timer, its
 # evaluations, and the charges and forces at the last step against the reference (RMS and
 # largest difference over the RMS value).
+# Then the truncation of the induced-dipole sum: the forces of the first step (RANGE_STEPS = 1:
+# every case from the same configuration, so that the differences are the truncation alone) with
+# `[field.conductors] dipole_range_diameters` = R (× the largest diameter) against R = RANGE_REF
+# (default 5, the field's own cutoff: the dipoles feel every charge whose field they are induced
+# by), with R = 0 (no induced dipoles) giving the size of the whole dipole force and a run
+# without the field stage that of every electrostatic force; per case also the dipole–charge
+# pairs summed.
 #
-# usage: bench/dem_conductor_hold.sh      (BIN=... to skip the build; DIPOLE_EVERY="1 2 3")
+# usage: bench/dem_conductor_hold.sh      (BIN=... to skip the build; DIPOLE_EVERY="1 2 3";
+#                                          DIPOLE_RANGE="0 1 1.5 2 3 4", RANGE_REF=5,
+#                                          RANGE_STEPS=1; RANGE_ONLY=1 runs the truncation
+#                                          table alone)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 OUT="$ROOT/bench/out/dem_conductor_hold"
 STEPS=${STEPS:-290}
 DIPOLE_EVERY=${DIPOLE_EVERY:-"1 2 3"}
+DIPOLE_RANGE=${DIPOLE_RANGE:-"0 1 1.5 2 3 4"}
+RANGE_REF=${RANGE_REF:-5}
+RANGE_STEPS=${RANGE_STEPS:-1}
 mkdir -p "$OUT"
 if [ -z "${BIN:-}" ]; then
   cargo build --release -p tribospread >&2
   BIN="$ROOT/target/release/tribospread"
 fi
-case_toml() { # update_every dipole_every
+case_toml() { # update_every (or none: no field stage) dipole_every [dipole_range_diameters [tolerance]]
   sed -e "s|file = \"../../../shared|file = \"$ROOT/../shared|" -e "s|^steps = .*|steps = $STEPS|" \
     "$ROOT/bench/dem/peer_10k.toml"
   printf '\n[charge]\ndc_resistivity_ohm_m = 5710.5\ninitial_q_per_m = 1e-5\ninitial_bipolar = true\n'
   printf 'model = "conductor"\nfilm_thickness_m = 18.9e-9\nfilm_permittivity = 12.0\n'
+  [ -n "${4:-}" ] && printf 'tolerance = %s\n' "$4"
+  [ "$1" = none ] && return 0
   printf '\n[field]\ncutoff_diameters = 5.0\nupdate_every = %s\n' "$1"
   printf '\n[field.conductors]\nfilm_thickness_m = 18.9e-9\nfilm_permittivity = 12.0\ndipole_every = %s\n' "$2"
+  [ -n "${3:-}" ] && printf 'dipole_range_diameters = %s\n' "$3"
+  true
 }
-cases="ref"
+run_case() {
+  rm -rf "$OUT/out_$1"
+  RAYON_NUM_THREADS=1 "$BIN" dem run "$OUT/$1.toml" --threads 1 --out "$OUT/out_$1" --json > "$OUT/$1.json"
+}
+if [ -z "${RANGE_ONLY:-}" ]; then
+cases=""
 case_toml 1 1 > "$OUT/ref.toml"
+run_case ref
 for m in $DIPOLE_EVERY; do
   case_toml 50 "$m" > "$OUT/d$m.toml"
+  run_case "d$m"
   cases="$cases d$m"
 done
-for c in $cases; do
-  rm -rf "$OUT/out_$c"
-  RAYON_NUM_THREADS=1 "$BIN" dem run "$OUT/$c.toml" --threads 1 --out "$OUT/out_$c" --json > "$OUT/$c.json"
+# the lean set of bench/dem_field.sh: the network solve at tolerance 1e-4, the dipoles within 1 D_max
+case_toml 50 1 1 1e-4 > "$OUT/lean.toml"
+run_case lean
+cases="$cases lean"
+python3 "$ROOT/bench/conductor_hold.py" hold "$OUT" "$STEPS" ref $cases
+fi
+echo
+echo "Truncation of the induced-dipole sum (the forces of step $RANGE_STEPS from one configuration; against the range $RANGE_REF × D_max):"
+echo
+STEPS=$RANGE_STEPS
+case_toml 50 1 "$RANGE_REF" > "$OUT/rref.toml"
+run_case rref
+case_toml none 1 > "$OUT/nofield.toml"
+run_case nofield
+cases=""
+for r in $DIPOLE_RANGE; do
+  case_toml 50 1 "$r" > "$OUT/r$r.toml"
+  run_case "r$r"
+  cases="$cases r$r"
 done
-python3 - "$OUT" "$STEPS" $cases <<'PY'
-import base64, json, math, re, struct, sys
-d, steps, cases = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-def array(c, name):
-    with open(f"{d}/out_{c}/frames/particles_{steps:07d}.vtp") as f:
-        text = f.read()
-    raw = base64.b64decode(re.search(r'Name="%s"[^>]*>([^<]*)<' % name, text).group(1).strip())
-    n = struct.unpack("<Q", raw[:8])[0]
-    return struct.unpack("<%dd" % (n // 8), raw[8 : 8 + n])
-def diff(a, b):
-    rms = math.sqrt(sum(x * x for x in b) / len(b))
-    return (math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)) / len(b)) / rms,
-            max(abs(x - y) for x, y in zip(a, b)) / rms)
-q0, f0, id0 = (array("ref", k) for k in ("charge_C", "force_N", "id"))
-print("| case | field stage (s) | field evaluations | charge: RMS diff / RMS, max diff / RMS | force: RMS diff / RMS, max diff / RMS |")
-print("|---|---|---|---|---|")
-for c in cases:
-    s = json.load(open(f"{d}/{c}.json"))
-    name = "update_every = 1 (reference)" if c == "ref" else f"update_every = 50, dipole_every = {c[1:]}"
-    row = f"| {name} | {s['stage_time_s']['field']:.3f} | {s['field']['evaluations']} |"
-    if c == "ref":
-        print(row + " (reference) | (reference) |")
-        continue
-    assert array(c, "id") == id0, "particle order differs from the reference run"
-    qr, qm = diff(array(c, "charge_C"), q0)
-    fr, fm = diff(array(c, "force_N"), f0)
-    print(row + f" {qr:.2e}, {qm:.2e} | {fr:.2e}, {fm:.2e} |")
-PY
+python3 "$ROOT/bench/conductor_hold.py" range "$OUT" "$STEPS" rref $cases

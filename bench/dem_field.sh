@@ -9,6 +9,10 @@
 #   conductor_field     + charge (model = "conductor", GA's film) + field with [field.conductors]
 #   conductor_field_d2  the same, the induced dipoles recomputed at every 2nd field evaluation
 #                       ([field.conductors] dipole_every = 2; their error: bench/dem_conductor_hold.sh)
+#   conductor_field_lean  conductor_field with the network solve at [charge] tolerance = 1e-4
+#                       and the induced dipoles within 1 largest diameter
+#                       ([field.conductors] dipole_range_diameters = 1): errors below the field
+#                       holding's (bench/dem_charge_tolerance.sh, bench/dem_conductor_hold.sh)
 #   charge_field_r10    + charge + field, relaxation every 10 steps ([charge] relax_every = 10)
 #   charge_field_k1     + charge + field (multipole) recomputed every step
 #   charge_direct_k1    + charge + field, direct sum, every step (the reference method)
@@ -65,6 +69,7 @@ conductor=$'model = "conductor"\nfilm_thickness_m = 18.9e-9\nfilm_permittivity =
 conductor_field=$'\n[field.conductors]\nfilm_thickness_m = 18.9e-9\nfilm_permittivity = 12.0'
 { base; echo "$charge"; echo "$conductor"; field ""; echo "$conductor_field"; } > "$OUT/conductor_field.toml"
 { base; echo "$charge"; echo "$conductor"; field ""; echo "$conductor_field"; echo "dipole_every = 2"; } > "$OUT/conductor_field_d2.toml"
+{ base; echo "$charge"; echo "$conductor"; echo "tolerance = 1e-4"; field ""; echo "$conductor_field"; echo "dipole_range_diameters = 1"; } > "$OUT/conductor_field_lean.toml"
 { base | sed -e "s|^steps = .*|steps = 60|"; echo "$charge"; field $'update_every = 1\nmethod = "direct"'; } > "$OUT/charge_direct_k1.toml"
 { base; echo "$charge"; field $'update_every = 50\nmethod = "direct"'; } > "$OUT/charge_direct_k50.toml"
 
@@ -141,12 +146,12 @@ for _ in $(seq "$REPEAT"); do
   done
 done
 read -r ref w0 c0 n0 i0 f0 q0 < <(python3 -c "$summ" < "$OUT/contact_only.jsonl")
-fmt='%-18s %14s %7s %8s %7s %7s %9s %9s %9s %9s %9s\n'
-row='%-18s %14.4g %7.3f %8.3f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n'
+fmt='%-20s %14s %7s %8s %7s %7s %9s %9s %9s %9s %9s\n'
+row='%-20s %14.4g %7.3f %8.3f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %9.3f\n'
 printf "$fmt" case particle_steps_s cost_x cost_x_nc in_run_x in_run_f contact_s neigh_s integr_s field_s charge_s
 printf "$row" contact_only "$ref" 1 1 1 1 "$c0" "$n0" "$i0" "$f0" "$q0"
-dflt=-; dflt_nc=-; dflt_ir=-; dflt_irf=-; cond_x=-
-for c in charge charge_field conductor_field conductor_field_d2 charge_field_r10 charge_field_k1 charge_direct_k1 charge_direct_k50; do
+dflt=-; dflt_nc=-; dflt_ir=-; dflt_irf=-; cond_x=-; lean_x=-
+for c in charge charge_field conductor_field conductor_field_d2 conductor_field_lean charge_field_r10 charge_field_k1 charge_direct_k1 charge_direct_k50; do
   want "$c" || continue
   if [ -s "$OUT/$c.jsonl" ] && [ "$c" = charge -o "$c" = charge_field ]; then
     read -r r w cc nn ii ff qq < <(python3 -c "$summ" < "$OUT/$c.jsonl")
@@ -166,9 +171,11 @@ for c in charge charge_field conductor_field conductor_field_d2 charge_field_r10
   printf "$row" "$c" "$r" "$x" "$y" "$ir" "$irf" "$cc" "$nn" "$ii" "$ff" "$qq"
   if [ "$c" = charge_field ]; then dflt=$x; dflt_nc=$y; dflt_ir=$ir; dflt_irf=$irf; fi
   if [ "$c" = conductor_field ]; then cond_x=$x; fi
+  if [ "$c" = conductor_field_lean ]; then lean_x=$x; fi
 done
 echo "default_cost_ratio=$dflt"
 echo "default_field_cost_ratio=$dflt_nc"
 echo "default_in_run_ratio=$dflt_ir"
 echo "default_in_run_field_ratio=$dflt_irf"
 echo "conductor_cost_ratio=$cond_x"
+echo "conductor_lean_cost_ratio=$lean_x"

@@ -2,8 +2,9 @@
 VTK frame against a reference case's.
 
 usage: conductor_hold.py hold|range OUT STEPS REF CASE...
-  hold:  the cases d<m> (update_every = 50, dipole_every = m) and lean against REF
-         (update_every = 1)
+  hold:  the cases d<m> (update_every = 50, dipole_every = m), tol (network tolerance 1e-4),
+         rng (dipole range 1 D_max), lean (both) and rng19 (dipole range 1.9 D_max) against
+         REF (update_every = 1)
   range: the cases r<R> (dipole_range_diameters = R) against REF (the largest range); with r0
          among them (no induced dipoles) the force error is also given over the RMS of the
          whole dipole force, F_REF − F_r0
@@ -47,9 +48,13 @@ if mode == "hold":
     print("|---|---|---|---|---|")
     for c in [ref] + cases:
         s = summary(c)
-        name = ("update_every = 1 (reference)" if c == ref else
-                "lean: update_every = 50, tolerance 1e-4, dipole range 1 D_max" if c == "lean" else
-                f"update_every = 50, dipole_every = {c[1:]}")
+        name = {
+            ref: "update_every = 1 (reference)",
+            "tol": "update_every = 50, network tolerance 1e-4",
+            "rng": "update_every = 50, dipole range 1 D_max",
+            "lean": "lean: update_every = 50, tolerance 1e-4, dipole range 1 D_max",
+            "rng19": "update_every = 50, dipole range 1.9 D_max (5 % shorter)",
+        }.get(c, f"update_every = 50, dipole_every = {c[1:]}")
         row = f"| {name} | {s['stage_time_s']['field']:.3f} | {s['field']['evaluations']} |"
         if c == ref:
             print(row + " (reference) | (reference) |")

@@ -5,8 +5,10 @@
 # steps after the last field evaluation, inside a hold, not at a refresh): the field of the
 # other charges held for `[field] update_every` = 50 steps (the default), and the induced dipoles
 # held over `[field.conductors] dipole_every` = m of those evaluations, and the lean set (held,
-# the network solve at `[charge] tolerance` = 1e-4, the dipoles within 1 largest diameter),
-# against the run that recomputes both every step (update_every = 1). Per case: the field stage's timer, its
+# the network solve at `[charge] tolerance` = 1e-4, the dipoles within 1 largest diameter; and
+# each of the two alone; and a dipole range of 1.9 instead of 2 diameters, which shows how far
+# any change of the dipole force carries over the 290 steps), against the run that recomputes
+# both every step (update_every = 1). Per case: the field stage's timer, its
 # evaluations, and the charges and forces at the last step against the reference (RMS and
 # largest difference over the RMS value).
 # Then the truncation of the induced-dipole sum: the forces of the first step (RANGE_STEPS = 1:
@@ -60,10 +62,17 @@ for m in $DIPOLE_EVERY; do
   run_case "d$m"
   cases="$cases d$m"
 done
-# the lean set of bench/dem_field.sh: the network solve at tolerance 1e-4, the dipoles within 1 D_max
+# the lean set of bench/dem_field.sh (the network solve at tolerance 1e-4, the dipoles within
+# 1 D_max), and each of its two changes alone
+case_toml 50 1 "" 1e-4 > "$OUT/tol.toml"
+case_toml 50 1 1 > "$OUT/rng.toml"
 case_toml 50 1 1 1e-4 > "$OUT/lean.toml"
-run_case lean
-cases="$cases lean"
+# and a 5 % shorter dipole range: how far any change of the dipole force carries over 290 steps
+case_toml 50 1 1.9 > "$OUT/rng19.toml"
+for c in tol rng lean rng19; do
+  run_case "$c"
+  cases="$cases $c"
+done
 python3 "$ROOT/bench/conductor_hold.py" hold "$OUT" "$STEPS" ref $cases
 fi
 echo

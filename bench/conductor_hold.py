@@ -43,6 +43,15 @@ def same_order(c):
         sys.exit(f"conductor_hold.py: {c}: particle order differs from the reference run {ref}")
 
 
+def compared(c, row):
+    """False (the row printed as the reference's) for the reference; else checks the order."""
+    if c == ref:
+        print(row + " (reference) | (reference) |")
+        return False
+    same_order(c)
+    return True
+
+
 if mode == "hold":
     print("| case | field stage (s) | field evaluations | charge: RMS diff / RMS, max diff / RMS | force: RMS diff / RMS, max diff / RMS |")
     print("|---|---|---|---|---|")
@@ -56,10 +65,8 @@ if mode == "hold":
             "rng19": "update_every = 50, dipole range 1.9 D_max (5 % shorter)",
         }.get(c, f"update_every = 50, dipole_every = {c[1:]}")
         row = f"| {name} | {s['stage_time_s']['field']:.3f} | {s['field']['evaluations']} |"
-        if c == ref:
-            print(row + " (reference) | (reference) |")
+        if not compared(c, row):
             continue
-        same_order(c)
         qr, qm = diff(array(c, "charge_C"), q0)
         fr, fm = diff(array(c, "force_N"), f0)
         print(row + f" {qr:.2e}, {qm:.2e} | {fr:.2e}, {fm:.2e} |")
@@ -76,10 +83,8 @@ elif mode == "range":
         pairs = f.get("dipole_charge_pairs_last_evaluation")
         pairs = "–" if pairs is None else f"{pairs:.3g}"
         row = f"| {c[1:] if c != ref else 'reference'} | {s['stage_time_s']['field']:.3f} | {pairs} |"
-        if c == ref:
-            print(row + " (reference) | (reference) |")
+        if not compared(c, row):
             continue
-        same_order(c)
         fr, fm = diff(array(c, "force_N"), f0)
         rel = "–" if dip is None else f"{rms([x - y for x, y in zip(array(c, 'force_N'), f0)]) / dip:.2e}"
         print(row + f" {fr:.2e}, {fm:.2e} | {rel} |")

@@ -69,20 +69,18 @@ for p in $PRESETS; do
   done
 done
 reused_note
-if [ -n "$COHESION_SCALING" ]; then
-  laws=$(for p in $PRESETS; do for s in $SEEDS; do
-    valid_summary "$OUT/$p-s$s.json" && jq -r '.cohesion_scaling.law' "$OUT/$p-s$s.json"
-  done; done | sort | uniq -c | awk '{printf "%s%s (%d runs)", (NR > 1 ? ", " : ""), $2, $1}')
+# `asked KEY VALUE JQ UNIT`: the value asked for beside the values the finished runs' summaries hold
+asked() {
+  [ -n "$2" ] || return 0
+  local got
+  got=$(for p in $PRESETS; do for s in $SEEDS; do
+    valid_summary "$OUT/$p-s$s.json" && jq -r "$3" "$OUT/$p-s$s.json"
+  done; done | sort | uniq -c | awk -v u="$4" '{printf "%s%s%s (%d runs)", (NR > 1 ? ", " : ""), $2, u, $1}')
   echo
-  echo "Cohesion scaling asked for: $COHESION_SCALING; in the runs' summaries: ${laws:-none finished}."
-fi
-if [ -n "$SIM_E" ]; then
-  moduli=$(for p in $PRESETS; do for s in $SEEDS; do
-    valid_summary "$OUT/$p-s$s.json" && jq -r '.setup.youngs_modulus_simulated_Pa' "$OUT/$p-s$s.json"
-  done; done | sort | uniq -c | awk '{printf "%s%s Pa (%d runs)", (NR > 1 ? ", " : ""), $2, $1}')
-  echo
-  echo "Softened modulus asked for: $SIM_E Pa; in the runs' summaries: ${moduli:-none finished}."
-fi
+  echo "$1 asked for: $2$4; in the runs' summaries: ${got:-none finished}."
+}
+asked "Cohesion scaling" "$COHESION_SCALING" '.cohesion_scaling.law' ""
+asked "Softened modulus" "$SIM_E" '.setup.youngs_modulus_simulated_Pa' " Pa"
 if [ ${#missing[@]} -gt 0 ]; then
   echo
   echo "Not run (TABLE_ONLY): ${missing[*]}."

@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# Every spreading preset runs: `tribospread spread --preset P --scale S --seed N --json` for
-# each preset × scale × seed, one after the other, and a Markdown table of the outcome (ok, or
-# the guard's or the set-up's one-line error), the particles, the time step, the packing, Sa, the
-# pile's avalanche angle, the cohesion scaling factor and the wall time of each run.
+# Every spreading preset runs: `tribospread spread --scenario P-S.toml --seed N --json` (the
+# scenario holds only `preset = "P"` and `scale = "S"`, the same run as `--preset P --scale S`)
+# for each preset × scale × seed, one after the other, one thread each, and a Markdown table of
+# the outcome (ok, or the guard's or the set-up's one-line error), the particles, the time step,
+# the packing, Sa, the pile's avalanche angle, the cohesion scaling factor and the wall time of
+# each run; then per preset and scale the runs that finished and their packing, Sa and
+# avalanche angle, mean ± sd over the seeds.
 #
 # usage: bench/spread_presets.sh
 #   PRESETS="ga prep p-size p-shape p-friction p-cohesion"  SCALES="quick standard full"
 #   SEEDS="1 2 3 4 5"  BIN=target/release/tribospread  OUT=folder for the summaries and errors
-#   (a valid summary already in OUT is reused, so a stopped matrix goes on where it stopped)
+#   (a valid summary already in OUT is reused, so a stopped matrix goes on where it stopped;
+#   KEEP=folder the record of finished runs and TABLE_ONLY=1 as in bench/_variants.bash)
 # Cost, one run at a time: a quick run takes 1–4 CPU-minutes (GA, with the smallest clump
 # members and so the smallest time step, the longest; 1–27 min of wall time on a 2-core machine
 # shared at load 7–14), a standard run (4× the bodies, 2× the time) roughly 10× that, a full run
@@ -24,34 +28,51 @@ SCALES=${SCALES:-"quick standard full"}
 SEEDS=${SEEDS:-"1 2 3 4 5"}
 OUT=${OUT:-$(mktemp -d)}
 mkdir -p "$OUT"
-echo "| preset | scale | seed | outcome | bodies | dt (s) | packing (%) | Sa (µm) | avalanche (°) | γ_sim/γ | wall time (s) |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
+source bench/_variants.bash
 failed=0
+reused=()
+missing=()
 for p in $PRESETS; do
   for s in $SCALES; do
+    printf 'preset = "%s"\nscale = "%s"\n' "$p" "$s" >"$OUT/$p-$s.toml"
     for n in $SEEDS; do
-      base="$OUT/$p-$s-$n"
-      if [ -s "$base.json" ] && jq -e '.packing_density_pct' "$base.json" >/dev/null 2>&1; then
-        # a summary already in OUT: reused (the run's own wall time)
-        rc=0
-        wall=$(jq -r '.wall_time_s | round' "$base.json")
-      else
-        t0=$(date +%s.%N)
-        "$BIN" spread --preset "$p" --scale "$s" --seed "$n" --json >"$base.json" 2>"$base.err"
-        rc=$?
-        t1=$(date +%s.%N)
-        wall=$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.0f", b - a}')
-      fi
-      if [ $rc -eq 0 ] && jq -e . "$base.json" >/dev/null 2>&1; then
-        jq -r --arg p "$p" --arg s "$s" --arg n "$n" --arg w "$wall" '
-          def f(d): if . == null then "–" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-          "| \($p) | \($s) | \($n) | ok | \(.n_particles) | \(.setup.dt_s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.cohesion_scaling.pairs[0].gamma_factor | f(4)) | \($w) |"' "$base.json"
-      else
-        failed=1
-        msg=$(tail -n 1 "$base.err" | tr '|' '/' | cut -c1-400)
-        echo "| $p | $s | $n | exit $rc: $msg | | | | | | | $wall |"
-      fi
+      run_variant "$OUT/$p-$s.toml" "$OUT/$p-$s-s$n" "$n"
     done
   done
 done
+echo "| preset | scale | seed | outcome | bodies | dt (s) | packing (%) | Sa (µm) | avalanche (°) | γ_sim/γ | wall time (s) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+for p in $PRESETS; do
+  for s in $SCALES; do
+    for n in $SEEDS; do
+      summary_row "$OUT/$p-$s-s$n" "| $p | $s | $n |" " | | | | | | | |" \
+        '(.setup.dt_s | (log10 | floor) as $e | "\(. / pow(10; $e) | f(2))e\($e)") as $dt |
+         "| \($p) | \($s) | \($n) | ok | \(.n_particles) | \($dt) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.cohesion_scaling.pairs[0].gamma_factor | f(4)) | \(.wall_time_s | f(0)) |"' \
+        --arg p "$p" --arg s "$s" --arg n "$n"
+    done
+  done
+done
+reused_note
+if [ ${#missing[@]} -gt 0 ]; then
+  echo
+  echo "Not run (TABLE_ONLY): ${missing[*]}."
+fi
+echo
+echo "| preset | scale | runs finished | packing (%) mean ± sd | Sa (µm) mean ± sd | avalanche (°) mean ± sd |"
+echo "|---|---|---|---|---|---|"
+python3 - "$OUT" "$PWD/bench" "$PRESETS" "$SCALES" $SEEDS <<'PY'
+import sys
+out, presets, scales, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4].split(), sys.argv[5:]
+sys.path.insert(0, sys.argv[2])
+from variant_runs import ms, runs
+def cell(v):
+    m, sd, n = ms(v)
+    return "–" if n == 0 else f"{m:.1f}" + (f" ± {sd:.1f}" if n > 1 else "")
+for p in presets:
+    for s in scales:
+        r = runs(out, f"{p}-{s}", seeds)
+        cols = [cell([j[k] for j in r if j.get(k) is not None])
+                for k in ("packing_density_pct", "sa_um", "avalanche_angle_deg")]
+        print(f"| {p} | {s} | {len(r)} of {len(seeds)} | " + " | ".join(cols) + " |")
+PY
 exit $failed

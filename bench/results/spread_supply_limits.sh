@@ -5,6 +5,9 @@
 # that came closest to the physical modulus on the cohesive heap and the small spread; then GA and
 # PREP again at a four times stiffer softened modulus (GA trips the overlap guard at 5 MPa).
 source "$(dirname "$0")/_lib.bash"
+# the study exits 1 when a run failed (GA's runs at 5 MPa do; each is a row of its table) and 2
+# when it could not run: only the first is this section's result
+tolerate_failed_runs() { local rc=$?; [ "$rc" -eq 1 ] || exit "$rc"; }
 PRESETS=${PRESETS:-"p-cohesion prep ga"}
 SEEDS=${SEEDS:-"1 2 3"}
 echo "## Spreading: the cohesive presets from an ample pile with the physical pull-off in the friction limits"
@@ -24,7 +27,7 @@ echo "error, kept in the study's record beside the finished runs' summaries."
 echo
 COHESION_SCALING=washino_limits PRESETS="$PRESETS" SEEDS="$SEEDS" BIN="$BIN" \
   OUT="${LSUPPLY_OUT:-$WORK/supply_limits}" \
-  KEEP="$ROOT/bench/results/runs/spread_supply_limits" bash "$ROOT/bench/spread_presets_supply.sh" || true
+  KEEP="$ROOT/bench/results/runs/spread_supply_limits" bash "$ROOT/bench/spread_presets_supply.sh" || tolerate_failed_runs
 STIFF_PRESETS=${STIFF_PRESETS:-"prep ga"}
 STIFF_SEEDS=${STIFF_SEEDS:-"1 2"}
 echo
@@ -37,4 +40,4 @@ echo "for GA, which trips the overlap guard at 5 MPa, and PREP at the same modul
 echo
 SIM_E=2e7 COHESION_SCALING=washino_limits PRESETS="$STIFF_PRESETS" SEEDS="$STIFF_SEEDS" BIN="$BIN" \
   OUT="${LSUPPLY_STIFF_OUT:-$WORK/supply_limits_20mpa}" \
-  KEEP="$ROOT/bench/results/runs/spread_supply_limits_20mpa" bash "$ROOT/bench/spread_presets_supply.sh" || true
+  KEEP="$ROOT/bench/results/runs/spread_supply_limits_20mpa" bash "$ROOT/bench/spread_presets_supply.sh" || tolerate_failed_runs

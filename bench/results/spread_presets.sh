@@ -9,7 +9,8 @@ SEEDS=${SEEDS:-"1 2 3 4 5"}
 echo "## Every spreading preset runs"
 echo
 echo "\`SCALES=\"$SCALES\" SEEDS=\"$SEEDS\" BIN=target/release/tribospread bash bench/spread_presets.sh\`"
-echo "(each row is \`tribospread spread --preset P --scale S --seed N --json\`, one thread; outcome"
+echo "(each row is \`tribospread spread --scenario P-S.toml --seed N --json\` with only \`preset\` and"
+echo "\`scale\` in the file, the run of \`--preset P --scale S\`, one thread; outcome"
 echo "\"ok\" or the run's one-line error; γ_sim/γ the particle–particle cohesion scaling at the"
 echo "softened modulus; the wall time is the run's own; the last table the seeds of each preset"
 echo "and scale together; KEEP is the record of finished runs):"

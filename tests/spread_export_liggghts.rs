@@ -14,7 +14,8 @@ use std::process::Command;
 
 mod common;
 use common::peer::{
-    dem_export_refuses, export_spread, ours_and_export, s, spread_export_refuses, Rows,
+    check_restitution, dem_export_refuses, export_spread, head_on_pair, ours_and_export, s,
+    spread_export_refuses, Rows,
 };
 use common::{json, num};
 
@@ -104,28 +105,10 @@ fn a_two_sphere_impact_rebounds_with_the_same_restitution_in_liggghts() {
     let dir = common::fresh_scratch("liggghts-impact");
     let v0 = 0.2;
     let gap = 1e-6;
-    let atoms = format!(
-        "1 1 {d} 7970 {x1} 0 0\n2 1 {d} 7970 {x2} 0 0\n",
-        d = 2.0 * R,
-        x1 = -(R + 0.5 * gap),
-        x2 = R + 0.5 * gap
-    );
-    let vel = format!("1 {v0} 0 0 0 0 0\n2 {} 0 0 0 0 0\n", -v0);
+    let (atoms, vel) = head_on_pair(R, gap, v0);
     let scn = scenario(&dir, &atoms, &vel, 1500, 0.0, "", "");
     let (mine, lig) = both(&dir, &scn);
-    let e = |p: &[(u64, [f64; 3], [f64; 3])]| (p[1].2[0] - p[0].2[0]) / (2.0 * v0);
-    let e_ours = e(&mine);
-    assert!(
-        (e_ours - 0.5).abs() < 0.01,
-        "our restitution {e_ours} for e = 0.5"
-    );
-    if let Some(l) = lig {
-        let e_l = e(&l);
-        assert!(
-            (e_l - e_ours).abs() < 0.01 * e_ours,
-            "restitution: LIGGGHTS {e_l}, this engine {e_ours}"
-        );
-    }
+    check_restitution(&mine, lig.as_ref(), "LIGGGHTS", v0, 0.5);
 }
 
 #[test]

@@ -230,3 +230,36 @@ fn dem_export_args<'a>(scn: &'a Path, engine: &'a str, deck: &'a Path) -> [&'a s
         s(deck),
     ]
 }
+
+/// The head-on impact of two steel spheres (7970 kg/m³) of radius `r` (m) whose surfaces are
+/// `gap` (m) apart, approaching at ±`v0` (m/s) along x: the `atoms` and `velocities` rows of
+/// [`scenario`].
+pub fn head_on_pair(r: f64, gap: f64, v0: f64) -> (String, String) {
+    let atoms = format!(
+        "1 1 {d} 7970 {x1} 0 0\n2 1 {d} 7970 {x2} 0 0\n",
+        d = 2.0 * r,
+        x1 = -(r + 0.5 * gap),
+        x2 = r + 0.5 * gap
+    );
+    let velocities = format!("1 {v0} 0 0 0 0 0\n2 {} 0 0 0 0 0\n", -v0);
+    (atoms, velocities)
+}
+
+/// Checks the rebound of a [`head_on_pair`] at ±`v0`: this engine's restitution (v₂ − v₁)/(2 v0)
+/// within 0.01 of `e`, and the peer's (`peer` names it; none when it did not run) within 1 % of
+/// this engine's.
+pub fn check_restitution(mine: &Rows, peer: Option<&Rows>, peer_name: &str, v0: f64, e: f64) {
+    let rest = |p: &Rows| (p[1].2[0] - p[0].2[0]) / (2.0 * v0);
+    let e_ours = rest(mine);
+    assert!(
+        (e_ours - e).abs() < 0.01,
+        "our restitution {e_ours} for e = {e}"
+    );
+    if let Some(l) = peer {
+        let e_l = rest(l);
+        assert!(
+            (e_l - e_ours).abs() < 0.01 * e_ours,
+            "restitution: {peer_name} {e_l}, this engine {e_ours}"
+        );
+    }
+}

@@ -3,6 +3,9 @@
 //! a run resumed from a checkpoint continues bit-identically.
 
 use dem::powder::{insert, Powder};
+mod common;
+
+use common::{assert_same_spheres, run_on_threads};
 use dem::prelude::*;
 use dem::world::Placed;
 
@@ -62,42 +65,11 @@ fn bed() -> World {
 }
 
 fn run_with(threads: usize, steps: u64) -> World {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let mut w = bed();
-        for _ in 0..steps {
-            w.step().unwrap();
-        }
-        w
-    })
+    run_on_threads(threads, steps, || bed())
 }
 
 fn same_bits(a: &World, b: &World) {
-    assert_eq!(a.spheres.len(), b.spheres.len());
-    for i in 0..a.spheres.len() {
-        assert_eq!(a.spheres.id[i], b.spheres.id[i]);
-        assert_eq!(a.spheres.body[i], b.spheres.body[i]);
-        for k in 0..3 {
-            assert_eq!(
-                a.spheres.x[i][k].to_bits(),
-                b.spheres.x[i][k].to_bits(),
-                "x of {i}"
-            );
-            assert_eq!(
-                a.spheres.v[i][k].to_bits(),
-                b.spheres.v[i][k].to_bits(),
-                "v of {i}"
-            );
-            assert_eq!(
-                a.spheres.omega[i][k].to_bits(),
-                b.spheres.omega[i][k].to_bits(),
-                "omega of {i}"
-            );
-        }
-    }
+    assert_same_spheres(a, b);
     assert_eq!(a.clumps.len(), b.clumps.len());
     for (x, y) in a.clumps.state.iter().zip(b.clumps.state.iter()) {
         // bit equality of every field (PartialEq on f64 would pass −0.0 == 0.0)

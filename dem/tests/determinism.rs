@@ -1,6 +1,9 @@
 //! Bit-identical results for 1 and 2 threads, and checkpoint/restart that continues
 //! bit-identically.
 
+mod common;
+
+use common::{assert_same_spheres, run_on_threads};
 use dem::prelude::*;
 
 fn bed(n_side: usize) -> World {
@@ -62,41 +65,7 @@ fn bed(n_side: usize) -> World {
 }
 
 fn run_with(threads: usize, steps: u64) -> World {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
-        let mut w = bed(12);
-        for _ in 0..steps {
-            w.step().unwrap();
-        }
-        w
-    })
-}
-
-fn same_bits(a: &World, b: &World) {
-    assert_eq!(a.spheres.len(), b.spheres.len());
-    for i in 0..a.spheres.len() {
-        assert_eq!(a.spheres.id[i], b.spheres.id[i]);
-        for k in 0..3 {
-            assert_eq!(
-                a.spheres.x[i][k].to_bits(),
-                b.spheres.x[i][k].to_bits(),
-                "x of particle {i}"
-            );
-            assert_eq!(
-                a.spheres.v[i][k].to_bits(),
-                b.spheres.v[i][k].to_bits(),
-                "v of particle {i}"
-            );
-            assert_eq!(
-                a.spheres.omega[i][k].to_bits(),
-                b.spheres.omega[i][k].to_bits(),
-                "omega of particle {i}"
-            );
-        }
-    }
+    run_on_threads(threads, steps, || bed(12))
 }
 
 #[test]
@@ -105,7 +74,7 @@ fn one_and_two_threads_are_bit_identical() {
     let b = run_with(2, 1500);
     assert!(a.stats.contacts > 0, "the bed must be in contact");
     assert!(a.nlist.builds > 1, "the list must have been rebuilt");
-    same_bits(&a, &b);
+    assert_same_spheres(&a, &b);
     assert_eq!(a.stats.contacts, b.stats.contacts);
 }
 
@@ -129,7 +98,7 @@ fn restart_continues_bit_identically() {
         for _ in 0..700 {
             resumed.step().unwrap();
         }
-        same_bits(&straight, &resumed);
+        assert_same_spheres(&straight, &resumed);
         assert_eq!(straight.time.to_bits(), resumed.time.to_bits());
     });
 }

@@ -45,3 +45,37 @@ pub fn field_box(hi: [f64; 3], e_sim: f64) -> (WorldBuilder, u16) {
     b.gravity([0.0; 3]);
     (b, p)
 }
+
+/// The world `build` makes, run `steps` steps on a pool of `threads` threads.
+pub fn run_on_threads(threads: usize, steps: u64, build: impl Fn() -> World + Sync) -> World {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut w = build();
+        for _ in 0..steps {
+            w.step().unwrap();
+        }
+        w
+    })
+}
+
+/// Asserts that two worlds hold the same spheres bit for bit: ids, bodies, positions,
+/// velocities and spins (bit equality: `==` on f64 would pass −0.0 against 0.0).
+pub fn assert_same_spheres(a: &World, b: &World) {
+    assert_eq!(a.spheres.len(), b.spheres.len());
+    for i in 0..a.spheres.len() {
+        assert_eq!(a.spheres.id[i], b.spheres.id[i]);
+        assert_eq!(a.spheres.body[i], b.spheres.body[i]);
+        for (name, x, y) in [
+            ("x", &a.spheres.x[i], &b.spheres.x[i]),
+            ("v", &a.spheres.v[i], &b.spheres.v[i]),
+            ("omega", &a.spheres.omega[i], &b.spheres.omega[i]),
+        ] {
+            for k in 0..3 {
+                assert_eq!(x[k].to_bits(), y[k].to_bits(), "{name} of particle {i}");
+            }
+        }
+    }
+}

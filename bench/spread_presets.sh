@@ -64,15 +64,11 @@ python3 - "$OUT" "$PWD/bench" "$PRESETS" "$SCALES" $SEEDS <<'PY'
 import sys
 out, presets, scales, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4].split(), sys.argv[5:]
 sys.path.insert(0, sys.argv[2])
-from variant_runs import ms, runs
-def cell(v):
-    m, sd, n = ms(v)
-    return "–" if n == 0 else f"{m:.1f}" + (f" ± {sd:.1f}" if n > 1 else "")
+from variant_runs import mean_sd, runs
 for p in presets:
     for s in scales:
         r = runs(out, f"{p}-{s}", seeds)
-        cols = [cell([j[k] for j in r if j.get(k) is not None])
-                for k in ("packing_density_pct", "sa_um", "avalanche_angle_deg")]
+        cols = [mean_sd(r, k) for k in ("packing_density_pct", "sa_um", "avalanche_angle_deg")]
         print(f"| {p} | {s} | {len(r)} of {len(seeds)} | " + " | ".join(cols) + " |")
 PY
 exit $failed

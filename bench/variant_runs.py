@@ -31,6 +31,13 @@ def ms(v):
     return m, sd, n
 
 
+def mean_sd(runs, key, d=1):
+    """The mean ± sd of `key` over the summaries `runs` that hold it, to `d` decimals, as text
+    (the mean alone for one run, "–" for none)."""
+    m, sd, n = ms([j[key] for j in runs if j.get(key) is not None])
+    return "–" if n == 0 else f"{m:.{d}f}" + (f" ± {sd:.{d}f}" if n > 1 else "")
+
+
 def change(a, b):
     """Mean of `a` less mean of `b` with its standard error (a one-value side adds none), as
     "+d ± se"."""

@@ -30,7 +30,7 @@ echo "|---|---|---|---|---|---|---|---|---|"
 python3 - "$PWD/bench" "$RECORD" "$SHAPE" "$GA" <<'PY'
 import glob, json, os, sys
 sys.path.insert(0, sys.argv[1])
-from variant_runs import change, ms
+from variant_runs import change, mean_sd, ms
 record, shape, ga = sys.argv[2:5]
 def load(pattern):
     out = []
@@ -47,9 +47,6 @@ groups = [
     ("P-cohesion", load(f"{record}/p-cohesion.json") + load(f"{record}/p-cohesion_seed*.json")),
     ("GA", load(f"{ga}/ga-off-*.json")),
 ]
-def cell(runs, key, d=1):
-    m, sd, n = ms([j[key] for j in runs if j.get(key) is not None])
-    return "–" if n == 0 else f"{m:.{d}f}" + (f" ± {sd:.{d}f}" if n > 1 else "")
 pk = {name: [j["packing_density_pct"] for j in r] for name, r in groups if r}
 sim, exp = {}, {}
 for name, r in groups:
@@ -70,8 +67,8 @@ for name, r in groups:
     else:
         vp = f"{sim[name] - sim['PREP']:+.1f}"
     shown = "–" if value is None else f"{value} {ref}"
-    print(f"| {name} | {n} | {cell(r, 'packing_density_pct')} ({shown}) | {d} | {vs} | {vp} | "
-          f"{cell(r, 'sa_um')} | {cell(r, 'avalanche_angle_deg')} | {cell(r, 'mass_flow_mean_ug')} |")
+    print(f"| {name} | {n} | {mean_sd(r, 'packing_density_pct')} ({shown}) | {d} | {vs} | {vp} | "
+          f"{mean_sd(r, 'sa_um')} | {mean_sd(r, 'avalanche_angle_deg')} | {mean_sd(r, 'mass_flow_mean_ug')} |")
 rows = [(name, ms(pk[name])[0], sim[name]) for name, _ in groups if name in pk and sim.get(name) is not None]
 if len(rows) > 1:
     print()

@@ -22,23 +22,6 @@ pub fn write_vtp(world: &World, path: &Path) -> Result<(), String> {
         pts.extend_from_slice(x);
     }
     let flat = |v: &[[f64; 3]]| -> Vec<f64> { v.iter().flat_map(|a| a.iter().copied()).collect() };
-    let vec_attr = |name: &str, data: Vec<f64>| {
-        Attribute::DataArray(DataArray {
-            name: name.into(),
-            elem: ElementType::Vectors,
-            data: IOBuffer::F64(data),
-        })
-    };
-    let scalar_attr = |name: &str, data: IOBuffer| {
-        Attribute::DataArray(DataArray {
-            name: name.into(),
-            elem: ElementType::Scalars {
-                num_comp: 1,
-                lookup_table: None,
-            },
-            data,
-        })
-    };
     let mut point = vec![
         scalar_attr("radius_m", IOBuffer::F64(s.radius.clone())),
         vec_attr("velocity_m_per_s", flat(&s.v)),
@@ -76,35 +59,11 @@ pub fn write_vtp(world: &World, path: &Path) -> Result<(), String> {
             ));
         }
     }
-    let verts = VertexNumbers::XML {
-        connectivity: (0..n as u64).collect(),
-        offsets: (1..=n as u64).collect(),
-    };
-    let vtk = Vtk {
-        version: Version::new((1, 0)),
-        title: format!(
-            "tribospread DEM step {} t = {:.6e} s",
-            world.step, world.time
-        ),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::PolyData {
-            meta: None,
-            pieces: vec![Piece::Inline(Box::new(PolyDataPiece {
-                points: IOBuffer::F64(pts),
-                verts: Some(verts),
-                lines: None,
-                polys: None,
-                strips: None,
-                data: Attributes {
-                    point,
-                    cell: vec![],
-                },
-            }))],
-        },
-    };
-    vtk.export(path)
-        .map_err(|e| format!("{}: cannot write VTK frame: {e}", path.display()))
+    let title = format!(
+        "tribospread DEM step {} t = {:.6e} s",
+        world.step, world.time
+    );
+    write_points(path, title, pts, point)
 }
 
 /// Writes one `.vtp` frame of the contacts of `world` ([`World::for_each_contact_record`]): one
@@ -129,38 +88,54 @@ pub fn write_pair_force_vtp(world: &World, path: &Path) -> Result<(), String> {
         ids_j.push(j);
         walls.push(w);
     });
-    let n = overlap.len() as u64;
-    let vector = |name: &str, data: Vec<f64>| {
-        Attribute::DataArray(DataArray {
-            name: name.into(),
-            elem: ElementType::Vectors,
-            data: IOBuffer::F64(data),
-        })
-    };
-    let scalar = |name: &str, data: IOBuffer| {
-        Attribute::DataArray(DataArray {
-            name: name.into(),
-            elem: ElementType::Scalars {
-                num_comp: 1,
-                lookup_table: None,
-            },
-            data,
-        })
-    };
     let point = vec![
-        vector("normal_force_N", fnv),
-        vector("tangential_force_N", ftv),
-        scalar("overlap_m", IOBuffer::F64(overlap)),
-        scalar("i_id", IOBuffer::I64(ids_i)),
-        scalar("j_id", IOBuffer::I64(ids_j)),
-        scalar("wall", IOBuffer::I64(walls)),
+        vec_attr("normal_force_N", fnv),
+        vec_attr("tangential_force_N", ftv),
+        scalar_attr("overlap_m", IOBuffer::F64(overlap)),
+        scalar_attr("i_id", IOBuffer::I64(ids_i)),
+        scalar_attr("j_id", IOBuffer::I64(ids_j)),
+        scalar_attr("wall", IOBuffer::I64(walls)),
     ];
+    let title = format!(
+        "tribospread DEM contacts step {} t = {:.6e} s",
+        world.step, world.time
+    );
+    write_points(path, title, pts, point)
+}
+
+/// A vector point attribute (three components per point).
+fn vec_attr(name: &str, data: Vec<f64>) -> Attribute {
+    Attribute::DataArray(DataArray {
+        name: name.into(),
+        elem: ElementType::Vectors,
+        data: IOBuffer::F64(data),
+    })
+}
+
+/// A scalar point attribute.
+fn scalar_attr(name: &str, data: IOBuffer) -> Attribute {
+    Attribute::DataArray(DataArray {
+        name: name.into(),
+        elem: ElementType::Scalars {
+            num_comp: 1,
+            lookup_table: None,
+        },
+        data,
+    })
+}
+
+/// Writes a `.vtp` point cloud: one vertex per point of `pts` (x, y, z flattened), with the
+/// point data `point`.
+fn write_points(
+    path: &Path,
+    title: String,
+    pts: Vec<f64>,
+    point: Vec<Attribute>,
+) -> Result<(), String> {
+    let n = (pts.len() / 3) as u64;
     let vtk = Vtk {
         version: Version::new((1, 0)),
-        title: format!(
-            "tribospread DEM contacts step {} t = {:.6e} s",
-            world.step, world.time
-        ),
+        title,
         byte_order: ByteOrder::LittleEndian,
         file_path: None,
         data: DataSet::PolyData {

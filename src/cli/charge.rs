@@ -153,21 +153,7 @@ pub fn run(args: Args) -> CliResult {
     }
     let (presets, _) = oxide::presets();
     let law_set = match &args.law_powders {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::input(format!("{}: cannot read powder file: {e}", path.display()))
-            })?;
-            let (ps, _) = oxide::parse_powders(&text, &path.display().to_string())
-                .map_err(CliError::input)?;
-            if ps.len() < 2 {
-                return Err(CliError::input(format!(
-                    "{}: --law-powders needs at least 2 powder tables, found {}",
-                    path.display(),
-                    ps.len()
-                )));
-            }
-            ps
-        }
+        Some(path) => super::predict::law_powders(path)?,
         None => presets.clone(),
     };
     let laws = [

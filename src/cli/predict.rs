@@ -141,21 +141,7 @@ fn run_oxide(a: OxideArgs) -> CliResult {
         }
     })?;
     let law_set = match &a.law_powders {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                CliError::input(format!("{}: cannot read powder file: {e}", path.display()))
-            })?;
-            let (ps, _) = oxide::parse_powders(&text, &path.display().to_string())
-                .map_err(CliError::input)?;
-            if ps.len() < 2 {
-                return Err(CliError::input(format!(
-                    "{}: --law-powders needs at least 2 powder tables, found {}",
-                    path.display(),
-                    ps.len()
-                )));
-            }
-            ps
-        }
+        Some(path) => law_powders(path)?,
         None => oxide::presets().0,
     };
     let laws = Laws::fit(&law_set).map_err(CliError::input)?;
@@ -188,4 +174,21 @@ fn run_oxide(a: OxideArgs) -> CliResult {
         write!(out, "{}", predict::render_text(&pred)).map_err(|e| CliError::io("stdout", e))?;
     }
     Ok(0)
+}
+
+/// The powders of a `--law-powders` file (at least two, to fit the thickness laws to).
+pub(super) fn law_powders(path: &std::path::Path) -> Result<Vec<oxide::Powder>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        CliError::input(format!("{}: cannot read powder file: {e}", path.display()))
+    })?;
+    let (ps, _) =
+        oxide::parse_powders(&text, &path.display().to_string()).map_err(CliError::input)?;
+    if ps.len() < 2 {
+        return Err(CliError::input(format!(
+            "{}: --law-powders needs at least 2 powder tables, found {}",
+            path.display(),
+            ps.len()
+        )));
+    }
+    Ok(ps)
 }

@@ -40,28 +40,20 @@ pub fn render_text(p: &OxidePrediction) -> String {
         "packing_% [68%]",
         "Sa_um [68%]"
     ));
-    let (b, f2) = (band_sig, band_2dp);
     for r in &p.rows {
+        let c = Cells::of(r);
         s.push_str(&format!(
             "{:>6} {:>22} {:>22} {:>11} {:>11} {:>22} {:>10} {:>20} {:>20} {:>20}{}\n",
-            sig(r.thickness_nm),
-            b(&r.tau),
-            b(&r.contact_resistance),
-            sig(r
-                .charge_dc
-                .one_contact
-                .value
-                .max(r.charge_paper.one_contact.value)),
-            sig(r
-                .charge_dc
-                .repeated
-                .value
-                .max(r.charge_paper.repeated.value)),
-            b(&r.charge_used),
-            sig(r.breakdown_q_per_m),
-            b(&strongest(r)),
-            f2(&r.spreading.packing_density_pct),
-            f2(&r.spreading.sa_um),
+            c.thickness,
+            c.tau,
+            c.resistance,
+            c.one_contact,
+            c.repeated,
+            c.used,
+            c.breakdown,
+            c.strongest,
+            c.packing,
+            c.sa,
             if r.extrapolated {
                 "  (extrapolated)"
             } else {
@@ -81,6 +73,40 @@ pub fn render_text(p: &OxidePrediction) -> String {
     s
 }
 
+/// The cells of one row of the table, as both renderings print them.
+struct Cells {
+    thickness: String,
+    tau: String,
+    resistance: String,
+    /// q/m of one contact: the larger of the two leak-time pictures.
+    one_contact: String,
+    /// q/m of repeated contacts in those pictures.
+    repeated: String,
+    used: String,
+    breakdown: String,
+    strongest: String,
+    packing: String,
+    sa: String,
+}
+
+impl Cells {
+    fn of(r: &Row) -> Self {
+        let (dc, paper) = (&r.charge_dc, &r.charge_paper);
+        Cells {
+            thickness: sig(r.thickness_nm),
+            tau: band_sig(&r.tau),
+            resistance: band_sig(&r.contact_resistance),
+            one_contact: sig(dc.one_contact.value.max(paper.one_contact.value)),
+            repeated: sig(dc.repeated.value.max(paper.repeated.value)),
+            used: band_sig(&r.charge_used),
+            breakdown: sig(r.breakdown_q_per_m),
+            strongest: band_sig(&strongest(r)),
+            packing: band_2dp(&r.spreading.packing_density_pct),
+            sa: band_2dp(&r.spreading.sa_um),
+        }
+    }
+}
+
 /// A band as `value [low68, high68]`, three significant digits.
 fn band_sig(x: &Band) -> String {
     format!("{} [{}, {}]", sig(x.value), sig(x.low68), sig(x.high68))
@@ -98,24 +124,20 @@ pub fn markdown(p: &OxidePrediction) -> String {
     let mut s = String::from(
         "| d (nm) | τ (s) [68 %] | contact R (Ω) [68 %] | q/m one contact (C/kg) | q/m used: C_plate V_c/m (C/kg) | q/m breakdown (C/kg) | F_es/F_vdW [68 %] | packing (%) [68 %] | Sa (µm) [68 %] |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    let (b, f2) = (band_sig, band_2dp);
     for r in &p.rows {
+        let c = Cells::of(r);
         s.push_str(&format!(
             "| {}{} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            sig(r.thickness_nm),
+            c.thickness,
             if r.extrapolated { "*" } else { "" },
-            b(&r.tau),
-            b(&r.contact_resistance),
-            sig(r
-                .charge_dc
-                .one_contact
-                .value
-                .max(r.charge_paper.one_contact.value)),
-            b(&r.charge_used),
-            sig(r.breakdown_q_per_m),
-            b(&strongest(r)),
-            f2(&r.spreading.packing_density_pct),
-            f2(&r.spreading.sa_um),
+            c.tau,
+            c.resistance,
+            c.one_contact,
+            c.used,
+            c.breakdown,
+            c.strongest,
+            c.packing,
+            c.sa,
         ));
     }
     s.push_str(&format!(

@@ -32,6 +32,7 @@
 //! Willett C.D., Adams M.J., Johnson S.A., Seville J.P.K. (2000) Langmuir 16, 9396–9405.
 
 use super::extra::{PairBodies, PairTerm};
+use super::pair_table;
 use super::terms::{ContactTerm, Param, Slot};
 use super::{ContactGeometry, ContactHistory, PairCoeffs};
 use crate::laws::capillary::{
@@ -129,28 +130,25 @@ impl Capillary {
 
     /// Gives material pair (a, b) its own bridges (symmetric): an angle or none.
     pub fn set_pair(&mut self, n_materials: usize, a: u16, b: u16, bridge: PairBridge) {
-        if self.n_materials != n_materials {
-            self.n_materials = n_materials;
-            self.pairs = vec![PairBridge::Default; n_materials * n_materials];
-        }
-        let (a, b) = (a as usize, b as usize);
-        self.pairs[a * n_materials + b] = bridge;
-        self.pairs[b * n_materials + a] = bridge;
+        let fill = PairBridge::Default;
+        pair_table::set_symmetric(
+            &mut self.n_materials,
+            &mut self.pairs,
+            n_materials,
+            fill,
+            (a, b),
+            bridge,
+        );
     }
 
     /// The contact angle of the pair of `c`, rad, or None when the pair forms no bridges.
     #[inline(always)]
     pub fn angle(&self, c: &PairCoeffs) -> Option<f64> {
-        let n = self.n_materials;
-        let (a, b) = (c.mats[0] as usize, c.mats[1] as usize);
-        if a < n && b < n {
-            return match self.pairs[a * n + b] {
-                PairBridge::Default => Some(self.contact_angle_rad),
-                PairBridge::Angle(t) => Some(t),
-                PairBridge::Off => None,
-            };
+        match pair_table::entry(self.n_materials, &self.pairs, c) {
+            None | Some(PairBridge::Default) => Some(self.contact_angle_rad),
+            Some(&PairBridge::Angle(t)) => Some(t),
+            Some(PairBridge::Off) => None,
         }
-        Some(self.contact_angle_rad)
     }
 
     /// The gap the bridge spans at overlap `delta` (negative: a separation), m:

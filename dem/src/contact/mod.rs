@@ -21,6 +21,7 @@ pub mod extra;
 pub mod hertz;
 pub mod hook;
 pub mod mindlin;
+mod pair_table;
 pub mod rolling;
 pub mod sjkr;
 pub mod terms;

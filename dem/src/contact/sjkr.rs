@@ -22,6 +22,7 @@
 //! [`check_double_count`] refuses that.
 
 use super::extra::{PairBodies, PairTerm};
+use super::pair_table;
 use super::terms::{ContactTerm, Param, Slot};
 use super::{ContactGeometry, PairCoeffs};
 use serde::{Deserialize, Serialize};
@@ -49,27 +50,17 @@ impl Sjkr {
 
     /// Sets k_c (J/m³) of material pair (a, b), symmetric; 0 switches SJKR off for the pair.
     pub fn set_pair(&mut self, n_materials: usize, a: u16, b: u16, k_c: f64) {
-        if self.n_materials != n_materials {
-            self.n_materials = n_materials;
-            self.table = vec![f64::NAN; n_materials * n_materials];
-        }
-        let (a, b) = (a as usize, b as usize);
-        self.table[a * n_materials + b] = k_c;
-        self.table[b * n_materials + a] = k_c;
+        let t = &mut self.table;
+        pair_table::set_symmetric(&mut self.n_materials, t, n_materials, f64::NAN, (a, b), k_c);
     }
 
     /// k_c of the pair of `c`, J/m³.
     #[inline(always)]
     pub fn energy_density(&self, c: &PairCoeffs) -> f64 {
-        let n = self.n_materials;
-        let (a, b) = (c.mats[0] as usize, c.mats[1] as usize);
-        if a < n && b < n {
-            let k = self.table[a * n + b];
-            if !k.is_nan() {
-                return k;
-            }
+        match pair_table::entry(self.n_materials, &self.table, c) {
+            Some(&k) if !k.is_nan() => k,
+            _ => self.energy_density_j_per_m3,
         }
-        self.energy_density_j_per_m3
     }
 }
 

@@ -11,6 +11,7 @@
 //! that switches both on for a material pair unless `allow_double_count = true` says so.
 
 use super::extra::{PairBodies, PairTerm};
+use super::pair_table;
 use super::terms::{ContactTerm, Param, Slot};
 use super::{ContactGeometry, ContactModel, PairCoeffs};
 use crate::laws::vdw::VanDerWaals;
@@ -43,27 +44,24 @@ impl Vdw {
 
     /// Sets the Hamaker constant of material pair (a, b), J (symmetric).
     pub fn set_pair(&mut self, n_materials: usize, a: u16, b: u16, hamaker_j: f64) {
-        if self.n_materials != n_materials {
-            self.n_materials = n_materials;
-            self.hamaker_table = vec![f64::NAN; n_materials * n_materials];
-        }
-        let (a, b) = (a as usize, b as usize);
-        self.hamaker_table[a * n_materials + b] = hamaker_j;
-        self.hamaker_table[b * n_materials + a] = hamaker_j;
+        let t = &mut self.hamaker_table;
+        pair_table::set_symmetric(
+            &mut self.n_materials,
+            t,
+            n_materials,
+            f64::NAN,
+            (a, b),
+            hamaker_j,
+        );
     }
 
     /// Hamaker constant for the pair of `c`, J.
     #[inline(always)]
     pub fn hamaker(&self, c: &PairCoeffs) -> f64 {
-        let n = self.n_materials;
-        let (a, b) = (c.mats[0] as usize, c.mats[1] as usize);
-        if a < n && b < n {
-            let h = self.hamaker_table[a * n + b];
-            if !h.is_nan() {
-                return h;
-            }
+        match pair_table::entry(self.n_materials, &self.hamaker_table, c) {
+            Some(&h) if !h.is_nan() => h,
+            _ => self.law.hamaker_j,
         }
-        self.law.hamaker_j
     }
 }
 

@@ -110,37 +110,7 @@ impl World {
     /// potential). For contact-force measurements (e.g. the force in a region in front of the
     /// blade).
     pub fn for_each_contact_force<F: FnMut(usize, usize, Vec3, f64)>(&self, mut f: F) {
-        let s = &self.spheres;
-        let nl = &self.nlist;
-        let nm = self.materials.len();
-        for i in 0..s.len() {
-            for k in nl.start[i] as usize..nl.start[i + 1] as usize {
-                let j = nl.j[k] as usize;
-                let Some(mut g) = self.pair_geometry(i, j) else {
-                    continue;
-                };
-                if g.delta <= 0.0 {
-                    continue;
-                }
-                let c = &self.coeffs[s.material[i] as usize * nm + s.material[j] as usize];
-                let mut h = nl.hist[k];
-                let bodies = || PairBodies {
-                    charge: [s.charge[i], s.charge[j]],
-                    radius: [s.radius[i], s.radius[j]],
-                };
-                if let Some(out) = evaluate(
-                    &self.model,
-                    self.model.extra_terms(),
-                    c,
-                    &mut g,
-                    &mut h,
-                    0.0,
-                    bodies,
-                ) {
-                    f(i, j, out.force, out.normal);
-                }
-            }
-        }
+        self.each_pair_force(|i, j, _, force, normal| f(i, j, force, normal));
     }
 
     /// Visits every particle–wall contact with its force: `(particle, wall index, force on the
@@ -148,32 +118,7 @@ impl World {
     /// it (the extra terms' forces — van der Waals, capillary, contact potential — count, like
     /// the pair visitor's); the state is not changed.
     pub fn for_each_wall_contact_force<F: FnMut(usize, usize, Vec3, f64)>(&self, mut f: F) {
-        let s = &self.spheres;
-        let nw = self.walls.len();
-        let ctx = wall_ctx!(self, 0.0);
-        let p = WallKin::of(s);
-        for i in 0..s.len() {
-            for (w, wall) in self.walls.iter().enumerate() {
-                let Some((mut g, pc, bodies)) = ctx.slot(&p, i, wall, 0.0) else {
-                    continue;
-                };
-                if g.delta <= 0.0 {
-                    continue;
-                }
-                let mut h = self.wall_hist[i * nw + w];
-                if let Some(out) = evaluate(
-                    &self.model,
-                    self.model.extra_terms(),
-                    pc,
-                    &mut g,
-                    &mut h,
-                    0.0,
-                    || bodies,
-                ) {
-                    f(i, w, out.force, out.normal);
-                }
-            }
-        }
+        self.each_wall_force(|i, w, _, force, normal| f(i, w, force, normal));
     }
 
     /// Visits every contact in touch (δ > 0) — particle pairs in the order of the pair list,
@@ -181,6 +126,32 @@ impl World {
     /// registered term included, as the step applies them; the state is not changed. For the
     /// pair-force output, after a step.
     pub fn for_each_contact_record<F: FnMut(&ContactRecord)>(&self, mut f: F) {
+        let x = &self.spheres.x;
+        self.each_pair_force(|i, j, g, force, normal| {
+            f(&ContactRecord::new(
+                i,
+                Other::Particle(j),
+                g,
+                x[i],
+                force,
+                normal,
+            ))
+        });
+        self.each_wall_force(|i, w, g, force, normal| {
+            f(&ContactRecord::new(
+                i,
+                Other::Wall(w),
+                g,
+                x[i],
+                force,
+                normal,
+            ))
+        });
+    }
+
+    /// Every touching listed pair in list order with its geometry and the force the step gives
+    /// it: `(i, j, geometry, force on i (N), normal force (N))`, on a copy of its history.
+    fn each_pair_force<F: FnMut(usize, usize, &ContactGeometry, Vec3, f64)>(&self, mut f: F) {
         let s = &self.spheres;
         let nl = &self.nlist;
         let nm = self.materials.len();
@@ -201,21 +172,22 @@ impl World {
                     radius: [s.radius[i], s.radius[j]],
                 };
                 if let Some(out) = evaluate(&self.model, extra, c, &mut g, &mut h, 0.0, bodies) {
-                    f(&ContactRecord::new(
-                        i,
-                        Other::Particle(j),
-                        &g,
-                        s.x[i],
-                        out.force,
-                        out.normal,
-                    ));
+                    f(i, j, &g, out.force, out.normal);
                 }
             }
         }
+    }
+
+    /// Every touching particle–wall contact, particle by particle, with its geometry and the
+    /// force the step gives it: `(i, wall index, geometry, force on i (N), normal force (N))`,
+    /// on a copy of its history.
+    fn each_wall_force<F: FnMut(usize, usize, &ContactGeometry, Vec3, f64)>(&self, mut f: F) {
         let nw = self.walls.len();
         if nw == 0 {
             return;
         }
+        let s = &self.spheres;
+        let extra = self.model.extra_terms();
         let ctx = wall_ctx!(self, 0.0);
         let p = WallKin::of(s);
         for i in 0..s.len() {
@@ -229,14 +201,7 @@ impl World {
                 let mut h = self.wall_hist[i * nw + w];
                 if let Some(out) = evaluate(&self.model, extra, pc, &mut g, &mut h, 0.0, || bodies)
                 {
-                    f(&ContactRecord::new(
-                        i,
-                        Other::Wall(w),
-                        &g,
-                        s.x[i],
-                        out.force,
-                        out.normal,
-                    ));
+                    f(i, w, &g, out.force, out.normal);
                 }
             }
         }

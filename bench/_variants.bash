@@ -21,6 +21,13 @@
 #                                 failed) or "LEAD not run" (TABLE_ONLY, no error kept), then PAD
 #                                 (the row's empty cells)
 #   reused_note                   the note naming the runs read back rather than run (`reused`)
+#   run_variants HEAD TAIL [SEP]  each variant "NAME|TOML" of the array `variants`: writes
+#                                 OUT/NAME.toml (the lines HEAD, the variant's TOML, the lines
+#                                 TAIL) and runs it for each seed S of SEEDS into OUT/NAME-sS
+#                                 (run_variant; label NAMESEPS with SEP given, else NAME-sS)
+#   variant_rows CELLS PAD JQ     summary_row of each variant and seed in that order, its LEAD
+#                                 "| NAME |CELLS S |" (CELLS: the empty cells between the two)
+#                                 and the jq variables $v = NAME, $s = S
 valid_summary() { [ -s "$1" ] && jq -e '.packing_density_pct' "$1" >/dev/null 2>&1; }
 keep_summary() {
   [ -n "${KEEP:-}" ] && valid_summary "$1" || return 0
@@ -80,4 +87,33 @@ reused_note() {
   [ ${#reused[@]} -gt 0 ] || return 0
   echo
   echo "Read back from the summaries an earlier run of this script left in OUT${KEEP:+ or in its record of finished runs}, not re-run: ${reused[*]}."
+}
+
+run_variants() {
+  local head=$1 tail=$2 sep=${3:-} v name s
+  for v in "${variants[@]}"; do
+    name=${v%%|*}
+    {
+      [ -n "$head" ] && echo "$head"
+      echo "${v#*|}"
+      [ -n "$tail" ] && echo "$tail"
+    } >"$OUT/$name.toml"
+    for s in $SEEDS; do
+      if [ -n "$sep" ]; then
+        run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s" "$name$sep$s"
+      else
+        run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s"
+      fi
+    done
+  done
+}
+
+variant_rows() {
+  local cells=$1 pad=$2 filter=$3 v name s
+  for v in "${variants[@]}"; do
+    name=${v%%|*}
+    for s in $SEEDS; do
+      summary_row "$OUT/$name-s$s" "| $name |$cells $s |" "$pad" "$filter" --arg v "$name" --arg s "$s"
+    done
+  done
 }

@@ -41,27 +41,12 @@ rolling_friction = 0.36
 sim_youngs_modulus_pa = 5e7")
 failed=0
 reused=()
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  {
-    echo "preset = \"prep\""
-    echo "scale = \"$SCALE\""
-    echo "${v#*|}"
-  } >"$OUT/$name.toml"
-  for s in $SEEDS; do
-    run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s" "$name#$s"
-  done
-done
+run_variants "preset = \"prep\"
+scale = \"$SCALE\"" "" "#"
 echo "| variant | μ_s | μ_r | local damping | E_sim (Pa) | seed | packing (%) | Sa (µm) | avalanche (°) | mass flow (µg per bin) | F_c-90 (µN) | wall time (s) |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  for s in $SEEDS; do
-    summary_row "$OUT/$name-s$s" "| $name | | | | | $s |" " | | | | | |" \
-      '"| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"' \
-      --arg v "$name" --arg s "$s"
-  done
-done
+variant_rows " | | | |" " | | | | | |" \
+  '"| \($v) | \(.setup.friction_particle_particle) | \(.setup.rolling_friction) | \(.setup.local_damping // 0) | \(.setup.youngs_modulus_simulated_Pa) | \($s) | \(.packing_density_pct | f(1)) | \(.sa_um | f(1)) | \(.avalanche_angle_deg | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.fc90_uN | f(2)) | \(.wall_time_s | f(0)) |"'
 reused_note
 echo
 echo "| variant | seeds | packing (%) mean ± sd | change from PREP (points) ± standard error | Sa (µm) | avalanche (°) |"

@@ -92,7 +92,7 @@ python3 - "$OUT" "$PWD/bench" "$PRESETS" $SEEDS <<'PY'
 import os, sys
 out, presets, seeds = sys.argv[1], sys.argv[3].split(), sys.argv[4:]
 sys.path.insert(0, sys.argv[2])
-from variant_runs import change, ms, runs
+from variant_runs import change, ms, order_line, runs
 rows = []
 packing, exp = {}, {}
 for p in presets:
@@ -128,8 +128,6 @@ for p in presets:
     print(f"{name} − PREP: {change(packing[p], packing['prep'])} points here (± its standard error){e}.")
     print()
 if len(rows) > 1:
-    here = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[1]))
-    paper = " > ".join(p for p, _, _ in sorted(rows, key=lambda t: -t[2]))
-    print(f"Order by packing here: {here}; in the paper's simulation: {paper}.")
+    print(order_line(rows))
 PY
 exit $failed

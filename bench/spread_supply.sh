@@ -50,32 +50,16 @@ pile_height_m = $(x2 "$h0" 4)
 settle_time_s = $(x2 "$t0" 2.5)")
 failed=0
 reused=()
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  {
-    echo "preset = \"prep\""
-    echo "scale = \"$SCALE\""
-    echo "[domain]"
-    echo "travel_m = $travel"
-    echo "${v#*|}"
-    echo "[measure]"
-    echo "window_start_frac = $start"
-    echo "window_end_frac = 0.1"
-  } >"$OUT/$name.toml"
-  for s in $SEEDS; do
-    run_variant "$OUT/$name.toml" "$OUT/$name-s$s" "$s"
-  done
-done
+run_variants "preset = \"prep\"
+scale = \"$SCALE\"
+[domain]
+travel_m = $travel" "[measure]
+window_start_frac = $start
+window_end_frac = 0.1"
 echo "| pile | bodies | insertion box (mm) | seed | packing (%) | packing per sub-window along the travel (%) | pile left (mg of inserted) | Sa (µm) | mass flow (µg per bin) | wall time (s) |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  for s in $SEEDS; do
-    summary_row "$OUT/$name-s$s" "| $name | | | $s |" " | | | | | |" \
-      '"| \($v) | \(.mass_balance.inserted) | \(.setup.pile_box_mm | map(tostring) | join(" × ")) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.wall_time_s | f(0)) |"' \
-      --arg v "$name" --arg s "$s"
-  done
-done
+variant_rows " | |" " | | | | | |" \
+  '"| \($v) | \(.mass_balance.inserted) | \(.setup.pile_box_mm | map(tostring) | join(" × ")) | \($s) | \(.packing_density_pct | f(1)) | \(.definitions.packing_subwindow_pct | map(f(1)) | join(", ")) | \(.mass_balance.pile_mg | f(2)) of \(.mass_balance.inserted_mg | f(2)) | \(.sa_um | f(1)) | \(.mass_flow_mean_ug | f(1)) | \(.wall_time_s | f(0)) |"'
 reused_note
 echo
 echo "| pile | seeds | packing (%) mean ± sd | change from the scale's pile (points) ± standard error | last sub-window − first (points) |"

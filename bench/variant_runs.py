@@ -58,3 +58,11 @@ def pooled_change(a, b):
     pooled = math.sqrt(((n - 1) * (sd if n > 1 else 0) ** 2 + (nb - 1) * (sdb if nb > 1 else 0) ** 2) / dof)
     se = pooled * math.sqrt(1 / n + 1 / nb)
     return mb - m, se, (mb - m) / pooled if pooled > 0 else float("nan")
+
+
+def order_line(rows):
+    """The order by packing here and in the paper's simulation of `rows` (name, packing here,
+    the paper's simulated packing), as one sentence."""
+    here = " > ".join(n for n, _, _ in sorted(rows, key=lambda t: -t[1]))
+    paper = " > ".join(n for n, _, _ in sorted(rows, key=lambda t: -t[2]))
+    return f"Order by packing here: {here}; in the paper's simulation: {paper}."

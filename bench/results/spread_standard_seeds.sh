@@ -30,7 +30,7 @@ echo "|---|---|---|---|---|---|---|---|---|"
 python3 - "$PWD/bench" "$RECORD" "$SHAPE" "$GA" <<'PY'
 import glob, json, os, sys
 sys.path.insert(0, sys.argv[1])
-from variant_runs import change, mean_sd, ms
+from variant_runs import change, mean_sd, ms, order_line
 record, shape, ga = sys.argv[2:5]
 def load(pattern):
     out = []
@@ -72,9 +72,6 @@ for name, r in groups:
 rows = [(name, ms(pk[name])[0], sim[name]) for name, _ in groups if name in pk and sim.get(name) is not None]
 if len(rows) > 1:
     print()
-    here = " > ".join(n for n, _, _ in sorted(rows, key=lambda t: -t[1]))
-    paper = " > ".join(n for n, _, _ in sorted(rows, key=lambda t: -t[2]))
     within = [n for n, m, p in rows if abs(m - p) <= 2.0]
-    print(f"Order by packing here: {here}; in the paper's simulation: {paper}. "
-          f"Within 2 points of the paper: {', '.join(within) if within else 'none'}.")
+    print(f"{order_line(rows)} Within 2 points of the paper: {', '.join(within) if within else 'none'}.")
 PY

@@ -302,7 +302,7 @@ impl MultipoleGrid {
     ) {
         out.clear();
         out.resize(n, [0.0; 3]);
-        self.wide = kernels.wide && wide_kernel();
+        self.wide = kernels.wide && kernels.eight_wide && wide_kernel();
         self.quad = kernels.wide && !self.wide && quad_kernel();
         if self.sq.is_empty() {
             self.far_evals = 0;

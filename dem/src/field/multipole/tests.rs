@@ -225,7 +225,11 @@ fn symmetric_near_sum_equals_the_one_sided_sum() {
             periodic: [per[0], per[1], false],
         };
         for wide in [true, false] {
-            let k = |symmetric| Kernels { wide, symmetric };
+            let k = |symmetric| Kernels {
+                wide,
+                symmetric,
+                eight_wide: true,
+            };
             let (one, n1) = evaluate(&domain, &x, &q, n, cutoff, cells, plane, k(false));
             let (sym, n2) = evaluate(&domain, &x, &q, n, cutoff, cells, plane, k(true));
             let e = max_rel(&sym, &one);
@@ -254,6 +258,7 @@ fn symmetric_near_sum_equals_the_one_sided_sum() {
     let k = |symmetric| Kernels {
         wide: true,
         symmetric,
+        eight_wide: true,
     };
     let (a, _) = evaluate(&domain, &xs, &qs, n, 3e-4, 3.0, None, k(true));
     let (b, _) = evaluate(&domain, &xs, &qs, n, 3e-4, 3.0, None, k(false));
@@ -278,17 +283,27 @@ fn bed_over_a_plane(seed: u64) -> (Vec<Vec3>, Vec<f64>, Domain, Option<(Vec3, Ve
 /// round-off, symmetric and one-sided.
 #[test]
 fn wide_and_portable_kernels_agree() {
-    if !wide_kernel() {
+    if !wide_kernel() && !super::kernels::quad_kernel() {
         return;
     }
     let (x, q, domain, plane) = bed_over_a_plane(5);
-    for symmetric in [true, false] {
-        let k = |wide| Kernels { wide, symmetric };
-        let n = x.len();
-        let (w, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(true));
-        let (p, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(false));
-        let e = max_rel(&w, &p);
-        assert!(e <= 1e-12, "symmetric {symmetric}: {e:.2e}");
+    // eight-wide where the processor has AVX-512F, and four-wide (AVX2) on it too
+    for eight_wide in [true, false] {
+        for symmetric in [true, false] {
+            let k = |wide| Kernels {
+                wide,
+                symmetric,
+                eight_wide,
+            };
+            let n = x.len();
+            let (w, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(true));
+            let (p, _) = evaluate(&domain, &x, &q, n, 3e-4, 3.0, plane, k(false));
+            let e = max_rel(&w, &p);
+            assert!(
+                e <= 1e-12,
+                "eight-wide {eight_wide}, symmetric {symmetric}: {e:.2e}"
+            );
+        }
     }
 }
 

@@ -140,7 +140,7 @@ pub(in crate::field::multipole) unsafe fn pair_sum<const IMAGES: bool>(
     assert!(p < m && by.len() == bx.len() && bz.len() == bx.len());
     let kqi_s = -COULOMB_K * s.q[p];
     let hi2_s = 2.0 * s.h[p];
-    let (mut tx, mut ty, mut tz, mut tn) = (0.0, 0.0, 0.0, 0.0);
+    let mut tail = [0.0f64; 4];
     // every load and store reads lanes k..k + 4 <= b <= m of the sources and j..j + 4 <=
     // off + (b - a) <= len of the buffers (asserted)
     let zero = _mm256_setzero_pd();
@@ -230,32 +230,12 @@ pub(in crate::field::multipole) unsafe fn pair_sum<const IMAGES: bool>(
         }
         while k < b {
             let j = off + (k - a);
-            let d = [x0[0] - s.x[k], x0[1] - s.y[k], x0[2] - s.z[k]];
-            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if r2 <= rc2 && r2 > 0.0 {
-                let kqk = COULOMB_K * s.q[k];
-                let y3 = 1.0 / (r2 * r2.sqrt());
-                let (a3, u, g) = if IMAGES {
-                    let t = 2.0 * s.h[k];
-                    let mm = [d[0] + t * nrm[0], d[1] + t * nrm[1], d[2] + t * nrm[2]];
-                    let m2 = mm[0] * mm[0] + mm[1] * mm[1] + mm[2] * mm[2];
-                    let ym3 = 1.0 / (m2 * m2.sqrt());
-                    (y3 - ym3, kqk * ym3 * t, kqi_s * hi2_s * ym3)
-                } else {
-                    (y3, 0.0, 0.0)
-                };
-                tx += kqk * a3 * d[0];
-                ty += kqk * a3 * d[1];
-                tz += kqk * a3 * d[2];
-                tn += u;
-                let c = kqi_s * a3;
-                bx[j] += c * d[0] + g * nrm[0];
-                by[j] += c * d[1] + g * nrm[1];
-                bz[j] += c * d[2] + g * nrm[2];
-            }
+            let t = (kqi_s, hi2_s, &mut tail);
+            super::pair_one::<IMAGES>(s, k, j, x0, rc2, nrm, t, [&mut *bx, &mut *by, &mut *bz]);
             k += 1;
         }
     }
+    let [tx, ty, tz, tn] = tail;
     let e_n = lanes(en) + tn;
     [
         lanes(ex) + tx - e_n * nrm[0],

@@ -54,6 +54,7 @@ impl FieldKernel {
         Kernels {
             wide: matches!(self, FieldKernel::Auto | FieldKernel::OneSided),
             symmetric: matches!(self, FieldKernel::Auto | FieldKernel::Portable),
+            eight_wide: true,
         }
     }
 }
@@ -66,6 +67,9 @@ pub(crate) struct Kernels {
     pub wide: bool,
     /// Each source–source pair once, to both (Newton's third law), where every source is a target.
     pub symmetric: bool,
+    /// With `wide`: eight sources per instruction where the processor has AVX-512F; false
+    /// keeps the four-wide kernels (so that they are tested on such a processor too).
+    pub eight_wide: bool,
 }
 
 /// True when the four-wide kernels can run here (x86-64 with AVX2 and FMA).
@@ -89,6 +93,49 @@ pub(crate) struct Sources<'a> {
     z: &'a [f64],
     q: &'a [f64],
     h: &'a [f64],
+}
+
+/// One source k of the symmetric near sum in scalar code (the sources left over by the SIMD
+/// kernels' lanes, with the same terms in the same order): adds its field at the target p (and
+/// its image's, the normal part apart) to `t.2` = [x, y, z, normal] and the field of p (and of
+/// its image) at k to buffer slot `j`. `t.0` = −k q_p, `t.1` = 2 h_p; `x0` is p's position less
+/// the run's shift.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_one<const IMAGES: bool>(
+    s: &Sources,
+    k: usize,
+    j: usize,
+    x0: Vec3,
+    rc2: f64,
+    nrm: Vec3,
+    (kqi_s, hi2_s, t): (f64, f64, &mut [f64; 4]),
+    [bx, by, bz]: [&mut [f64]; 3],
+) {
+    let d = [x0[0] - s.x[k], x0[1] - s.y[k], x0[2] - s.z[k]];
+    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if r2 <= rc2 && r2 > 0.0 {
+        let kqk = COULOMB_K * s.q[k];
+        let y3 = 1.0 / (r2 * r2.sqrt());
+        let (a3, u, g) = if IMAGES {
+            let th = 2.0 * s.h[k];
+            let mm = [d[0] + th * nrm[0], d[1] + th * nrm[1], d[2] + th * nrm[2]];
+            let m2 = mm[0] * mm[0] + mm[1] * mm[1] + mm[2] * mm[2];
+            let ym3 = 1.0 / (m2 * m2.sqrt());
+            (y3 - ym3, kqk * ym3 * th, kqi_s * hi2_s * ym3)
+        } else {
+            (y3, 0.0, 0.0)
+        };
+        t[0] += kqk * a3 * d[0];
+        t[1] += kqk * a3 * d[1];
+        t[2] += kqk * a3 * d[2];
+        t[3] += u;
+        let c = kqi_s * a3;
+        bx[j] += c * d[0] + g * nrm[0];
+        by[j] += c * d[1] + g * nrm[1];
+        bz[j] += c * d[2] + g * nrm[2];
+    }
 }
 
 /// True when the eight-wide near-field kernel can run here (x86-64 with AVX-512F).

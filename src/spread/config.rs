@@ -179,6 +179,11 @@ pub struct ChargeSpec {
     /// Recompute the field of the other charges every this many steps, [1, 1000], default the
     /// engine's (50).
     pub field_update_every: Option<u64>,
+    /// The multipole near-field kernels (`"auto"`, `"portable"`, `"one-sided"`,
+    /// `"portable-one-sided"`, `"four-wide"`; [`dem::field::FieldKernel`]), default the
+    /// engine's (`"auto"`): the same field to round-off; `"portable"` gives the same bits on
+    /// every x86-64 processor.
+    pub field_kernel: Option<dem::field::FieldKernel>,
     /// The charge model: "conductor" (default: metal cores under the powder's oxide film relax
     /// to ΔV = V_c across each conducting contact and keep the charge at separation; the near
     /// field of conductors between neighbours and at the plate) or "condenser" (Δq = k ε0 A/z0
@@ -201,6 +206,7 @@ impl Default for ChargeSpec {
             breakdown: true,
             field_cutoff_diameters: None,
             field_update_every: None,
+            field_kernel: None,
             charge_model: None,
             conductance_law: None,
         }
@@ -297,6 +303,8 @@ impl<'de> Deserialize<'de> for ElectrostaticsTable {
             #[serde(default)]
             field_update_every: Option<u64>,
             #[serde(default)]
+            field_kernel: Option<dem::field::FieldKernel>,
+            #[serde(default)]
             charge_model: Option<String>,
             #[serde(default)]
             conductance_law: Option<String>,
@@ -338,6 +346,7 @@ impl<'de> Deserialize<'de> for ElectrostaticsTable {
                         breakdown: t.breakdown,
                         field_cutoff_diameters: t.field_cutoff_diameters,
                         field_update_every: t.field_update_every,
+                        field_kernel: t.field_kernel,
                         charge_model: t.charge_model,
                         conductance_law: t.conductance_law,
                     },
@@ -1756,6 +1765,20 @@ mod tests {
         assert!(s.charge.breakdown);
         assert_eq!(s.capillary.relative_humidity, 0.4);
         assert_eq!(s.powder.elongated_fraction, Some(0.5));
+        // the field's kernels by their scenario names
+        let s = SpreadSpec::from_toml(
+            "[electrostatics]\nmode = \"on\"\nfield_kernel = \"portable\"\n",
+            "s.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            s.charge.field_kernel,
+            Some(dem::field::FieldKernel::Portable)
+        );
+        let e = SpreadSpec::from_toml("[electrostatics]\nfield_kernel = \"fast\"\n", "s.toml")
+            .unwrap_err()
+            .0;
+        assert!(e.contains("fast") && e.starts_with("s.toml: line"), "{e}");
         // the short form
         let s = SpreadSpec::from_toml("electrostatics = \"on\"\n", "s.toml").unwrap();
         assert_eq!(s.electrostatics, Electrostatics::On);

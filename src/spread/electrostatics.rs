@@ -205,6 +205,9 @@ pub fn enable(world: &mut World, spec: &SpreadSpec) -> Result<Setup, String> {
     if let Some(k) = c.field_update_every {
         field.update_every = k;
     }
+    if let Some(k) = c.field_kernel {
+        field.kernel = k;
+    }
     if c.initial_q_per_m_c_kg != 0.0 {
         world.set_initial_charge(c.initial_q_per_m_c_kg, c.initial_bipolar, spec.seed);
         notes.push(format!(

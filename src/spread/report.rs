@@ -246,6 +246,7 @@ fn electro_json(e: &super::electrostatics::ElectrostaticsReport) -> Value {
         "field_cutoff_diameters": st.field.cutoff_diameters,
         "field_cutoff_m": st.cutoff_m,
         "field_update_every_steps": st.field.update_every,
+        "field_kernel": st.field.kernel,
         "field_image_plane": st.field.image_plane,
         "field_image_blade": st.field.image_blade.clone().unwrap_or_else(|| "blade (while it moves)".into()),
         "field_updates": e.field_updates,

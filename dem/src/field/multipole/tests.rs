@@ -330,7 +330,13 @@ fn every_kernel_option_equals_the_portable_result() {
     struct Table {
         kernel: FieldKernel,
     }
-    let names = ["auto", "portable", "one-sided", "portable-one-sided"];
+    let names = [
+        "auto",
+        "portable",
+        "one-sided",
+        "portable-one-sided",
+        "four-wide",
+    ];
     for (name, kernel) in names.iter().zip(FieldKernel::ALL) {
         let t: Table = toml::from_str(&format!("kernel = \"{name}\"")).unwrap();
         assert_eq!(t.kernel, kernel);

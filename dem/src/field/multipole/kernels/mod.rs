@@ -8,7 +8,11 @@
 //! | this file | one (scalar; the minimum-image variants and the tails) | both |
 //!
 //! The scenario's `[field] kernel` ([`FieldKernel`]) chooses among them; every choice gives the
-//! same field to round-off (tested).
+//! same field to round-off (tested). Round-off is all they differ by, but a granular flow's
+//! chaos grows a difference of round-off to the size of the seed scatter: a run with a field
+//! gives the same bits on another processor only with the same kernels, and `"portable"` runs
+//! the same kernels on every x86-64 processor (`"four-wide"` those of `"auto"` on a processor
+//! without AVX-512F).
 
 use super::{wrap, Ctx, MultipoleGrid, Run};
 use crate::laws::COULOMB_K;
@@ -38,23 +42,33 @@ pub enum FieldKernel {
     OneSided,
     /// Without AVX-512 and AVX2, every target summing its near sources itself.
     PortableOneSided,
+    /// Four-wide (AVX2 and FMA) where the processor has them, even where it has AVX-512F,
+    /// pairs once to both: the results of `Auto` on a processor without AVX-512F.
+    FourWide,
 }
 
 impl FieldKernel {
     /// All choices, in the order of the documentation.
-    pub const ALL: [FieldKernel; 4] = [
+    pub const ALL: [FieldKernel; 5] = [
         FieldKernel::Auto,
         FieldKernel::Portable,
         FieldKernel::OneSided,
         FieldKernel::PortableOneSided,
+        FieldKernel::FourWide,
     ];
 
     /// The kernels this choice runs.
     pub(crate) fn kernels(self) -> Kernels {
         Kernels {
-            wide: matches!(self, FieldKernel::Auto | FieldKernel::OneSided),
-            symmetric: matches!(self, FieldKernel::Auto | FieldKernel::Portable),
-            eight_wide: true,
+            wide: matches!(
+                self,
+                FieldKernel::Auto | FieldKernel::OneSided | FieldKernel::FourWide
+            ),
+            symmetric: matches!(
+                self,
+                FieldKernel::Auto | FieldKernel::Portable | FieldKernel::FourWide
+            ),
+            eight_wide: self != FieldKernel::FourWide,
         }
     }
 }

@@ -47,16 +47,7 @@ fn run_lammps(deck: &Path) -> bool {
         println!("SKIPPED the LAMMPS run: `lmp` is not on the PATH (Debian package `lammps`)");
         return false;
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::peer::run_deck(deck, "LAMMPS");
     true
 }
 

@@ -33,16 +33,7 @@ fn run_lammps(deck: &Path) -> bool {
         }
         panic!("{reason}; set TRIBOSPREAD_NO_LAMMPS=1 to run without LAMMPS");
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("bash runs run.sh");
-    assert!(
-        st.status.success(),
-        "LAMMPS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::peer::run_deck(deck, "LAMMPS");
     true
 }
 

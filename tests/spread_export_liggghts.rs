@@ -87,16 +87,7 @@ fn both(dir: &Path, scn: &Path) -> (Rows, Option<Rows>) {
     if !have_liggghts("the LIGGGHTS run") {
         return (mine, None);
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("run.sh");
-    assert!(
-        st.status.success(),
-        "LIGGGHTS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::peer::run_deck(&deck, "LIGGGHTS");
     (mine, Some(read_dump(&deck.join("dump.final"))))
 }
 
@@ -221,16 +212,7 @@ fn the_exported_spreading_deck_runs_in_liggghts_and_measure_reads_its_dumps() {
     if !have_liggghts("the LIGGGHTS spreading run") {
         return;
     }
-    let st = Command::new("bash")
-        .arg(deck.join("run.sh"))
-        .output()
-        .expect("bash runs run.sh");
-    assert!(
-        st.status.success(),
-        "LIGGGHTS failed: {}\n{}",
-        String::from_utf8_lossy(&st.stdout),
-        String::from_utf8_lossy(&st.stderr)
-    );
+    common::peer::run_deck(&deck, "LIGGGHTS");
     let m = json(&["measure", s(&deck), "--scenario", s(&tiny_sjkr()), "--json"]);
     assert_eq!(m["unavailable"], serde_json::json!([]));
     let mb = &m["mass_balance"];

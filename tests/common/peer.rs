@@ -263,3 +263,18 @@ pub fn check_restitution(mine: &Rows, peer: Option<&Rows>, peer_name: &str, v0: 
         );
     }
 }
+
+/// Runs an exported deck's `run.sh` (one rank) and fails the test, with the engine's output,
+/// when it does not succeed.
+pub fn run_deck(deck: &Path, engine: &str) {
+    let st = std::process::Command::new("bash")
+        .arg(deck.join("run.sh"))
+        .output()
+        .expect("bash runs run.sh");
+    assert!(
+        st.status.success(),
+        "{engine} failed: {}\n{}",
+        String::from_utf8_lossy(&st.stdout),
+        String::from_utf8_lossy(&st.stderr)
+    );
+}

@@ -21,7 +21,7 @@ DOC="$ROOT/docs/results.md"
 mkdir -p "$OUTDIR"
 
 # Order of the sections in docs/results.md; sections not named here follow alphabetically.
-ORDER="demo eis eis_drt eis_speed cohesion cohesion_scaling cohesion_heap cohesion_heap_limits spread_softening predict dem spreading spread_standard_shape spread_standard_seeds spread_seeds spread_width spread_supply spread_presets_supply spread_ga_supply spread_supply_limits spread_ablation hall spread_presets spread_cross_engine spread_vs_liggghts spread_cost clump_mass spread_clump_mass spread_electrostatics spread_electrostatics_standard spread_electrostatics_standard_ga loop loop_dem loop_emulator loop_validation piv piv_speed dem_speed dem_instructions field field_step charge_tolerance field_cost charge shapes heap"
+ORDER="demo eis eis_drt eis_speed cohesion cohesion_scaling cohesion_heap cohesion_heap_limits spread_softening predict dem spreading spread_standard_shape spread_standard_seeds spread_seeds spread_width spread_supply spread_presets_supply spread_ga_supply spread_supply_limits spread_ablation hall spread_presets spread_cross_engine spread_vs_liggghts spread_cost clump_mass spread_clump_mass spread_electrostatics spread_electrostatics_standard spread_electrostatics_standard_ga spread_field_kernels loop loop_dem loop_emulator loop_validation piv piv_speed dem_speed dem_instructions field field_step charge_tolerance field_cost charge shapes heap"
 
 all=()
 for f in "$ROOT"/bench/results/*.sh; do

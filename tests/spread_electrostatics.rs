@@ -70,6 +70,8 @@ fn contact_charging_gives_a_charge_distribution_whose_budget_closes() {
         num(e, "field_updates") > 0.0,
         "field stage never updated: {e}"
     );
+    // the kernels the field ran, recorded (the default unless `field_kernel` says otherwise)
+    assert_eq!(e["field_kernel"], "auto");
     let q = &e["q_per_m_C_per_kg"];
     assert_eq!(num(q, "n") as u64, num(v, "n_particles") as u64);
     assert!(num(q, "sd") > 0.0, "charge distribution is zero: {q}");

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The paper's simulated table at the standard scale over seeds: PREP, P-size, P-friction and
-# P-cohesion at seeds 1–3 (7–35 min of one core each here), their means and sds beside P-shape's
+# P-cohesion at seeds 1–5 (7–35 min of one core each here), their means and sds beside P-shape's
 # seeds (section spread_standard_shape) and GA's electrostatics-off seeds (section
 # spread_electrostatics_standard_ga), against the paper's simulated packing. The summary of a
 # finished run is kept in bench/results/runs/spread_standard_seeds/ and read back instead of
@@ -9,7 +9,7 @@ source "$(dirname "$0")/_lib.bash"
 RECORD="$ROOT/bench/results/runs/spread_standard_seeds"
 SHAPE="$ROOT/bench/results/runs/spread_standard_shape"
 GA="$ROOT/bench/results/runs/spread_electrostatics_standard"
-RUNS=${RUNS:-"prep prep#2 prep#3 p-size p-size#2 p-size#3 p-friction p-friction#2 p-friction#3 p-cohesion p-cohesion#2 p-cohesion#3"}
+RUNS=${RUNS:-"prep prep#2 prep#3 prep#4 prep#5 p-size p-size#2 p-size#3 p-size#4 p-size#5 p-friction p-friction#2 p-friction#3 p-friction#4 p-friction#5 p-cohesion p-cohesion#2 p-cohesion#3 p-cohesion#4 p-cohesion#5"}
 mkdir -p "$RECORD"
 cargo build --release --example spread_table >&2
 echo "## Spreading at the standard scale over seeds"

@@ -41,7 +41,7 @@ pub struct Args {
     /// Electrostatics: off or on.
     #[arg(long)]
     pub electrostatics: Option<String>,
-    /// Scale: quick (minutes: PREP 2–4, GA with its clumps 4–25, one thread), standard (to compare with the paper; 10–40 min off) or full (hours).
+    /// Scale: quick (minutes: PREP 2–4, GA with its clumps 4–25, one thread), standard (to compare with the paper; 10–40 min off) or full (120 000 bodies over a 20 mm travel at 50 MPa: more than a day of one core).
     #[arg(long)]
     pub scale: Option<String>,
     /// Random seed of the insertion.

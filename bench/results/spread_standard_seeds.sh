@@ -20,9 +20,9 @@ echo "--scale standard --seed S --json\`: 6000 bodies with their clumps, 1 mm be
 echo "E_sim 5 MPa with the cohesion scaling, one thread; OUT is the record of the finished runs;"
 echo "paper values in brackets). The second table adds P-shape's seeds (section \"Spreading at the"
 echo "standard scale: P-shape\") and GA's electrostatics-off seeds (seeds 1 and 2 of section"
-echo "\"Spreading: GA's electrostatics off against on at the standard scale\", and seed 3, run alone"
-echo "as \`tribospread spread --preset ga --scale standard --seed 3 --json\` into that section's"
-echo "record), each read from its section's record."
+echo "\"Spreading: GA's electrostatics off against on at the standard scale\", and seeds 3–5, run"
+echo "alone as \`tribospread spread --preset ga --scale standard --seed S --json\` into that"
+echo "section's record), each read from its section's record."
 echo
 # shellcheck disable=SC2086
 RAYON_NUM_THREADS=1 "$ROOT/target/release/examples/spread_table" standard "$RECORD" $RUNS
